@@ -1,0 +1,49 @@
+"""What the executive needs of a backend, and how backends are found by name.
+
+The full hardware abstraction (arms, cameras, suction...) is ``clutterbt.backends``; the
+executive only drives a backend's clock and tells it where to report what it does.
+Backends are registered under the entry-point group ``clutterbt.backends``: each entry
+point names a factory ``(options: dict[str, str | Any]) -> Backend``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any, Protocol, runtime_checkable
+
+
+@runtime_checkable
+class EventSink(Protocol):
+    """Where backends and nodes report commands, results and faults (the run log)."""
+
+    def emit(self, event: str, **fields: Any) -> None:
+        """Record one event of kind ``event`` (``command``, ``result``, ``fault``...) with JSON-able fields."""
+        ...
+
+
+@runtime_checkable
+class Backend(Protocol):
+    """The part of a backend the runner uses. It is also the run's clock."""
+
+    def now(self) -> float:
+        """The backend's time in seconds (sim time in simulation)."""
+        ...
+
+    def advance(self, dt: float) -> None:
+        """Let ``dt`` seconds pass: step physics, or wait on hardware. Never blocks longer than ``dt`` of real time on hardware."""
+        ...
+
+    def attach_event_sink(self, sink: EventSink) -> None:
+        """Report commands, results and faults to ``sink`` from now on."""
+        ...
+
+    def info(self) -> dict[str, Any]:
+        """JSON-able description for the run summary: name, seed, options."""
+        ...
+
+    def close(self) -> None:
+        """Release every resource; idempotent."""
+        ...
+
+
+BackendFactory = Callable[[Mapping[str, Any]], Backend]

@@ -1,0 +1,79 @@
+"""The base class of clutterbt node types: a py_trees ports behaviour with a clock and a backend.
+
+The lifecycle is py_trees' own (see :class:`py_trees.behaviour.Behaviour`): ``__init__``
+configures only; ``setup(**kwargs)`` receives the run's ``clock``, ``backend`` and event
+``sink`` from the runner; ``initialise()`` starts work (a backend action, say);
+``update()`` polls it and never blocks; ``terminate(new_status)`` cancels it when the
+node is pre-empted (``new_status`` is ``INVALID``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+from py_trees.ports import BehaviourWithPorts
+
+from .backend import EventSink
+from .clock import Clock
+
+
+class SetupError(RuntimeError):
+    """A node could not be set up (for example, it needs a backend and the run has none)."""
+
+
+class Node(BehaviourWithPorts):
+    """Base of every clutterbt leaf: declare ``INPUT_PORTS``/``OUTPUT_PORTS``, implement ``update``.
+
+    The class docstring's first paragraph is the node's description in the catalog.
+    Outputs written with :meth:`set_output` are checked against the port type and reported
+    to the run log.
+    """
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name=name)
+        self._clock: Clock | None = None
+        self._backend: Any = None
+        self._sink: EventSink | None = None
+        self.path = f"/{name}"
+
+    def setup(self, **kwargs: Any) -> None:
+        """Take the run's ``clock``, ``backend`` and ``sink`` (each optional) from the runner."""
+        self._clock = kwargs.get("clock", self._clock)
+        self._backend = kwargs.get("backend", self._backend)
+        self._sink = kwargs.get("sink", self._sink)
+
+    @property
+    def clock(self) -> Clock:
+        """The run's clock; raises :class:`SetupError` before ``setup``."""
+        if self._clock is None:
+            raise SetupError(f"{self.path}: no clock; setup() was not called with clock=")
+        return self._clock
+
+    @property
+    def backend(self) -> Any:
+        """The run's backend; raises :class:`SetupError` when the run has none."""
+        if self._backend is None:
+            raise SetupError(f"{self.path}: this node needs a backend (run with --backend NAME)")
+        return self._backend
+
+    @property
+    def has_backend(self) -> bool:
+        """Whether the run has a backend."""
+        return self._backend is not None
+
+    def emit(self, event: str, **fields: Any) -> None:
+        """Report an event to the run log (a no-op outside a logged run)."""
+        if self._sink is not None:
+            self._sink.emit(event, node=self.path, **fields)
+
+    def set_output(self, port: str, value: Any) -> None:
+        """Write ``value`` to output ``port``, type-checked, and log the write."""
+        self._set_output(port, value)
+        if self._sink is not None:
+            self._sink.emit("write", node=self.path, port=port, key=self._get_blackboard_key(port), value=value)
+
+    def fail(self, message: str) -> py_trees.common.Status:
+        """Set the feedback message to ``message`` and return FAILURE (``return self.fail(...)``)."""
+        self.feedback_message = message
+        return py_trees.common.Status.FAILURE

@@ -1,0 +1,133 @@
+"""The run folder's event log: one JSON object per line, in the order things happened.
+
+Each line has ``event`` (its kind), ``tick`` and ``t`` (the run's clock, seconds) and the
+kind's own fields. Kinds written by the runner: ``tree`` (the structure, first line),
+``start``, ``status`` (a node's status changed: ``node``, ``old``, ``new``, ``feedback``),
+``write`` (a blackboard write), ``log``, ``error``, ``halt`` and ``end``. Backends add
+``command``, ``result`` and ``fault``. Large values are summarised (:func:`summarise`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import json
+import math
+from pathlib import Path
+from typing import IO, Any
+
+MAX_TEXT = 300
+MAX_ITEMS = 32
+
+
+def summarise(value: Any, depth: int = 0) -> Any:
+    """A JSON-able, bounded summary of ``value``.
+
+    Scalars stay as they are (non-finite floats become strings); long text is cut;
+    arrays (anything with ``shape`` and ``dtype``) become their shape, dtype and, when
+    small, values; containers keep up to :data:`MAX_ITEMS` items; dataclasses become their
+    class name and summarised fields; everything else its cut ``repr``.
+    """
+    if value is None or isinstance(value, (bool, int)):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else str(value)
+    if isinstance(value, str):
+        return value if len(value) <= MAX_TEXT else value[: MAX_TEXT - 3] + "..."
+    if isinstance(value, enum.Enum):
+        return str(value.value) if isinstance(value.value, (str, int)) else value.name
+    if depth >= 4:
+        return _cut_repr(value)
+    shape = getattr(value, "shape", None)
+    if shape is not None and hasattr(value, "dtype"):
+        size = int(getattr(value, "size", 0))
+        summary: dict[str, Any] = {"array": list(shape), "dtype": str(value.dtype)}
+        if 0 < size <= 16:
+            summary["values"] = summarise(value.tolist(), depth + 1)
+        return summary
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: summarise(getattr(value, f.name), depth + 1) for f in dataclasses.fields(value)[:MAX_ITEMS]}
+        return {"type": type(value).__name__, **fields}
+    if isinstance(value, dict):
+        items = list(value.items())
+        out = {str(k): summarise(v, depth + 1) for k, v in items[:MAX_ITEMS]}
+        if len(items) > MAX_ITEMS:
+            out["..."] = f"{len(items) - MAX_ITEMS} more"
+        return out
+    if isinstance(value, (list, tuple, set, frozenset)):
+        items_list = list(value)
+        out_list = [summarise(v, depth + 1) for v in items_list[:MAX_ITEMS]]
+        if len(items_list) > MAX_ITEMS:
+            out_list.append(f"... {len(items_list) - MAX_ITEMS} more")
+        return out_list
+    return _cut_repr(value)
+
+
+def _cut_repr(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= MAX_TEXT else text[: MAX_TEXT - 3] + "..."
+
+
+class EventLog:
+    """Writes ``events.jsonl``; also an :class:`~.backend.EventSink` for nodes and backends.
+
+    ``tick`` and ``t`` are stamped from :attr:`tick` and the clock function, which the
+    runner keeps current. Lines are flushed at every tick end and on close.
+    """
+
+    def __init__(self, path: Path | None, clock: Any = None) -> None:
+        self.path = path
+        self.tick = 0
+        self._clock = clock
+        self._file: IO[str] | None = None
+        self.counts: dict[str, int] = {}
+        self.listeners: list[Any] = []
+
+    def open(self) -> None:
+        """Create the file (and its folder)."""
+        if self.path is not None and self._file is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._file = self.path.open("w", encoding="utf-8")
+
+    def set_clock(self, clock: Any) -> None:
+        """Stamp events with ``clock.now()`` from now on."""
+        self._clock = clock
+
+    def emit(self, event: str, **fields: Any) -> None:
+        """Record one event (fields are summarised)."""
+        self.counts[event] = self.counts.get(event, 0) + 1
+        record: dict[str, Any] = {"event": event, "tick": self.tick}
+        if self._clock is not None:
+            record["t"] = round(float(self._clock.now()), 6)
+        for key, value in fields.items():
+            record[key] = summarise(value)
+        for listener in self.listeners:
+            listener(record)
+        if self._file is not None:
+            self._file.write(json.dumps(record, separators=(",", ":")) + "\n")
+
+    def flush(self) -> None:
+        """Flush buffered lines to disk."""
+        if self._file is not None:
+            self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close; idempotent."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+
+def read_events(path: Path) -> list[dict[str, Any]]:
+    """Every event of an ``events.jsonl`` file; a torn last line (a killed run) is skipped."""
+    events: list[dict[str, Any]] = []
+    with path.open(encoding="utf-8") as stream:
+        for line in stream:
+            line = line.strip()
+            if not line:
+                continue
+            try:
+                events.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue
+    return events

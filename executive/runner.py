@@ -1,0 +1,335 @@
+"""Ticking a built tree on the run's clock, with a log, halting and a summary.
+
+One run: set every node up with the clock, backend and log; then tick, advance the
+clock (``backend.advance(dt)``: physics in simulation), tick again, until the root
+succeeds or fails, the maximum duration passes, or SIGINT/SIGTERM arrives. On anything
+but success or failure every RUNNING node is halted (``terminate`` cancels its backend
+action) and the run still writes its log, summary and diagrams.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+import json
+import signal
+import threading
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType, TracebackType
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from .build import BuiltTree
+from .clock import Clock, VirtualClock, WallClock
+from .render import RenderError, dot_available, render_to
+from .runlog import EventLog, summarise
+from .treeview import ShapeNode, text_tree
+
+EXIT_SUCCESS, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+DEFAULT_TICK_PERIOD = 0.05
+LEAF_KINDS = ("leaf", "mock")
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How to run: tick period and maximum duration in seconds of the run's clock, output folder."""
+
+    tick_period: float = DEFAULT_TICK_PERIOD
+    max_duration: float | None = None
+    out_dir: Path | None = None
+    render: bool = True
+
+
+@dataclass
+class RunResult:
+    """How a run ended: ``outcome`` SUCCESS, FAILURE, TIMEOUT, INTERRUPTED or ERROR, and why."""
+
+    outcome: str
+    reason: str
+    ticks: int
+    clock_time: float
+    wall_time: float
+    out_dir: Path | None
+    statuses: dict[str, str] = field(default_factory=dict)
+    actions: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def exit_code(self) -> int:
+        """0 success, 1 failure (including timeout and node errors), 130 interrupted."""
+        if self.outcome == "SUCCESS":
+            return EXIT_SUCCESS
+        if self.outcome == "INTERRUPTED":
+            return EXIT_INTERRUPTED
+        return EXIT_FAILURE
+
+
+def shape_of(built: BuiltTree) -> list[ShapeNode]:
+    """The structure of ``built``, in pre-order, for logs, renders and replay."""
+    parents: dict[int, str] = {}
+    for path, behaviour in built.nodes:
+        for child in getattr(behaviour, "children", []):
+            parents[id(child)] = path
+    shape = []
+    for path, behaviour in built.nodes:
+        shape.append(ShapeNode(path, behaviour.name, built.kinds[path], built.types[path], parents.get(id(behaviour))))
+    return shape
+
+
+class _TickedCollector(py_trees.visitors.VisitorBase):
+    """Remembers which behaviours were ticked in the current tick."""
+
+    def __init__(self) -> None:
+        super().__init__(full=False)
+        self.ticked: list[py_trees.behaviour.Behaviour] = []
+
+    def initialise(self) -> None:
+        self.ticked.clear()
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        self.ticked.append(behaviour)
+
+
+def _raising_node(tb: TracebackType | None, nodes: set[int]) -> py_trees.behaviour.Behaviour | None:
+    """The innermost tree node whose method is on the traceback ``tb``."""
+    found = None
+    while tb is not None:
+        candidate = tb.tb_frame.f_locals.get("self")
+        if candidate is not None and id(candidate) in nodes:
+            found = candidate
+        tb = tb.tb_next
+    return found
+
+
+class Runner:
+    """Runs one built tree. ``backend`` (optional) is also the clock; else ``clock`` or a wall clock."""
+
+    def __init__(self, built: BuiltTree, *, backend: Any = None, clock: Clock | None = None, settings: RunSettings | None = None, log: EventLog | None = None) -> None:
+        self.built = built
+        self.backend = backend
+        self.clock: Clock = backend if backend is not None else (clock or WallClock())
+        self.settings = settings or RunSettings()
+        out = self.settings.out_dir
+        self.log = log or EventLog(out / "events.jsonl" if out is not None else None)
+        self.log.set_clock(self.clock)
+        self.shape = shape_of(built)
+        self._paths = [path for path, _ in built.nodes]
+        self._behaviours = [behaviour for _, behaviour in built.nodes]
+        self._leaf = [built.kinds[path] in LEAF_KINDS for path in self._paths]
+        self._last: list[Status] = [Status.INVALID] * len(self._paths)
+        self._index = {id(b): i for i, b in enumerate(self._behaviours)}
+        self._collector = _TickedCollector()
+        self.built.tree.add_visitor(self._collector)
+        self.ticks = 0
+        self.actions: dict[str, int] = {}
+        self._stop_reason: str | None = None
+        self._is_setup = False
+        self.on_tick: Callable[[int, dict[str, str]], None] | None = None
+
+    # -- lifecycle ---------------------------------------------------------------------
+
+    def setup(self) -> None:
+        """Open the log, write the tree's structure and set every node up (idempotent)."""
+        if self._is_setup:
+            return
+        self.log.open()
+        self.log.emit("tree", name=self.built.resolved.name, nodes=[n.to_json() for n in self.shape], mocked=self.built.mocked)
+        if self.backend is not None:
+            self.backend.attach_event_sink(self.log)
+        self.built.tree.setup(clock=self.clock, backend=self.backend, sink=self.log)
+        self._is_setup = True
+
+    def request_stop(self, reason: str) -> None:
+        """Ask the run to halt at the end of the current tick (signal handlers call this)."""
+        self._stop_reason = reason
+
+    def tick(self) -> Status:
+        """Tick once and record what changed; returns the root's status."""
+        self.ticks += 1
+        self.log.tick = self.ticks
+        self.built.tree.tick()
+        self._record(self._collector.ticked)
+        return self.built.root.status
+
+    def _record(self, ticked: list[py_trees.behaviour.Behaviour]) -> None:
+        last, leaf, index = self._last, self._leaf, self._index
+        for behaviour in ticked:
+            i = index.get(id(behaviour))
+            if i is not None and leaf[i] and last[i] is not Status.RUNNING:
+                node_type = self.built.types[self._paths[i]]
+                self.actions[node_type] = self.actions.get(node_type, 0) + 1
+        for i, behaviour in enumerate(self._behaviours):
+            status = behaviour.status
+            if status is not last[i]:
+                self.log.emit("status", node=self._paths[i], old=last[i].name, new=status.name, feedback=behaviour.feedback_message)
+                last[i] = status
+        if self.on_tick is not None:
+            self.on_tick(self.ticks, self.statuses())
+
+    def statuses(self) -> dict[str, str]:
+        """Every node's current status by path."""
+        return {path: behaviour.status.name for path, behaviour in self.built.nodes}
+
+    def halt(self, reason: str) -> None:
+        """Stop every RUNNING node (cancelling its work) and record the result as one more step."""
+        self.log.emit("halt", reason=reason)
+        self.built.root.stop(Status.INVALID)
+        self._record([])
+
+    # -- the loop ----------------------------------------------------------------------
+
+    def run(self) -> RunResult:
+        """Tick until the tree ends, time runs out or a signal arrives; write log and summary."""
+        started_wall = time.monotonic()
+        started_at = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
+        outcome, reason = "ERROR", "the run did not start"
+        start_clock = 0.0
+        with self._signals():
+            try:
+                self.setup()
+                start_clock = self.clock.now()
+                self.log.emit("start", tick_period=self.settings.tick_period, max_duration=self.settings.max_duration)
+                outcome, reason = self._loop(start_clock)
+            except Exception as error:  # noqa: BLE001 - any node failure must still leave a log and summary
+                outcome, reason = "ERROR", self._describe_error(error)
+                self.log.emit("error", message=reason, traceback=traceback.format_exc(limit=8))
+                self._safe_halt(reason)
+            finally:
+                wall = time.monotonic() - started_wall
+                clock_time = self._safe_now() - start_clock
+                result = RunResult(outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions))
+                self.log.emit("end", outcome=outcome, reason=reason, ticks=self.ticks, clock_time=clock_time, wall_time=wall)
+                self.log.close()
+                self._write_outputs(result, started_at)
+        return result
+
+    def _loop(self, start_clock: float) -> tuple[str, str]:
+        period = self.settings.tick_period
+        while True:
+            status = self.tick()
+            if status is Status.SUCCESS:
+                return "SUCCESS", self._reason(Status.SUCCESS)
+            if status is Status.FAILURE:
+                return "FAILURE", self._reason(Status.FAILURE)
+            if self._stop_reason is not None:
+                self.halt(self._stop_reason)
+                return "INTERRUPTED", self._stop_reason
+            elapsed = self.clock.now() - start_clock
+            limit = self.settings.max_duration
+            if limit is not None and elapsed >= limit - 1e-9:
+                reason = f"maximum duration of {limit:g} s reached"
+                self.halt(reason)
+                return "TIMEOUT", reason
+            self.clock.advance(period)
+            self.log.flush()
+
+    def _reason(self, status: Status) -> str:
+        """The deepest node that ended with the root's status, and its feedback message."""
+        culprit = None
+        for path, behaviour in self.built.nodes:
+            if behaviour.status is status:
+                culprit = (path, behaviour.feedback_message)
+        if culprit is None:
+            return status.name.lower()
+        path, message = culprit
+        return f"{path}: {message}" if message else f"{status.name.lower()} at {path}"
+
+    def _describe_error(self, error: BaseException) -> str:
+        node = _raising_node(error.__traceback__, set(self._index))
+        where = self._paths[self._index[id(node)]] if node is not None else "the executive"
+        return f"{where} raised {type(error).__name__}: {error}"
+
+    def _safe_halt(self, reason: str) -> None:
+        try:
+            if self._is_setup:
+                self.halt(reason)
+        except Exception as error:  # noqa: BLE001
+            self.log.emit("error", message=f"halting after an error failed too: {type(error).__name__}: {error}")
+
+    def _safe_now(self) -> float:
+        try:
+            return float(self.clock.now())
+        except Exception:  # noqa: BLE001 - a dead backend must not hide the summary
+            return 0.0
+
+    @contextmanager
+    def _signals(self) -> Iterator[None]:
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def handler(signum: int, frame: FrameType | None) -> None:
+            self.request_stop(f"interrupted by {signal.Signals(signum).name}")
+
+        previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for sig, old in previous.items():
+                signal.signal(sig, old)
+
+    # -- outputs -----------------------------------------------------------------------
+
+    def _write_outputs(self, result: RunResult, started_at: str) -> None:
+        out = self.settings.out_dir
+        if out is None:
+            return
+        out.mkdir(parents=True, exist_ok=True)
+        statuses = result.statuses
+        feedback = {path: b.feedback_message for path, b in self.built.nodes}
+        (out / "tree.txt").write_text(text_tree(self.shape, statuses, feedback), encoding="utf-8")
+        warnings: list[str] = []
+        if self.settings.render:
+            render_to(self.shape, "dot", out / "tree.dot", statuses, self.built.resolved.name)
+            if dot_available():
+                for fmt in ("svg", "png"):
+                    try:
+                        render_to(self.shape, fmt, out / f"tree.{fmt}", statuses, self.built.resolved.name)
+                    except RenderError as error:
+                        warnings.append(str(error))
+            else:
+                warnings.append("graphviz 'dot' not installed: wrote tree.dot only")
+        backend_info = self.backend.info() if self.backend is not None else {"name": None, "clock": type(self.clock).__name__}
+        summary = {
+            "tree": self.built.resolved.name,
+            "file": str(self.built.resolved.file),
+            "outcome": result.outcome,
+            "reason": result.reason,
+            "exit_code": result.exit_code,
+            "ticks": result.ticks,
+            "clock_time_s": round(result.clock_time, 6),
+            "wall_time_s": round(result.wall_time, 6),
+            "tick_period_s": self.settings.tick_period,
+            "started_at": started_at,
+            "actions_by_type": dict(sorted(result.actions.items())),
+            "params": summarise(self.built.resolved.params),
+            "backend": summarise(backend_info),
+            "seed": backend_info.get("seed"),
+            "mocked": self.built.mocked,
+            "events": dict(sorted(self.log.counts.items())),
+            "warnings": warnings,
+        }
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+
+
+def default_clock(kind: str) -> Clock:
+    """``wall`` or ``virtual`` clock for runs without a backend."""
+    if kind == "virtual":
+        return VirtualClock()
+    if kind == "wall":
+        return WallClock()
+    raise ValueError(f"unknown clock '{kind}': use wall or virtual")
+
+
+def as_dict(result: RunResult) -> dict[str, Any]:
+    """``result`` as JSON-able data."""
+    data = dataclasses.asdict(result)
+    data["out_dir"] = str(result.out_dir) if result.out_dir else None
+    data["exit_code"] = result.exit_code
+    return data
