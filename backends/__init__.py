@@ -1,1 +1,1 @@
-"""b"""
+"""clutterbt.backends: the hardware-abstraction contract and its implementations."""

@@ -1,1 +1,48 @@
-"""clutterbt executive."""
+"""clutterbt.executive: a behavior-tree runtime on py_trees that knows nothing about robots.
+
+Public API (see the README's "Python API")::
+
+    load_tree, validate_tree, build_tree, run_tree   # trees
+    NodeRegistry, Node, PortInformation              # node types
+    Runner, RunSettings, RunResult, MockRule         # running
+    TreeError, UsageError, Diagnostic                # errors
+
+Importing this package does no I/O; node types and backends are found through entry
+points only when a registry is built.
+"""
+
+from py_trees.ports import PortInformation
+
+from .api import run_tree
+from .build import BuiltTree, MockRule, build_tree
+from .clock import Clock, VirtualClock, WallClock
+from .errors import ClutterbtError, Diagnostic, RegistryError, SourceLocation, TreeError, UsageError
+from .load import LoadedTree, load_tree, validate_tree
+from .node import Node
+from .registry import NodeRegistry
+from .runner import Runner, RunResult, RunSettings
+
+__all__ = [
+    "BuiltTree",
+    "Clock",
+    "ClutterbtError",
+    "Diagnostic",
+    "LoadedTree",
+    "MockRule",
+    "Node",
+    "NodeRegistry",
+    "PortInformation",
+    "RegistryError",
+    "RunResult",
+    "RunSettings",
+    "Runner",
+    "SourceLocation",
+    "TreeError",
+    "UsageError",
+    "VirtualClock",
+    "WallClock",
+    "build_tree",
+    "load_tree",
+    "run_tree",
+    "validate_tree",
+]

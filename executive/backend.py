@@ -11,6 +11,9 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any, Protocol, runtime_checkable
 
+from .errors import ClutterbtError, UsageError
+from .registry import BACKENDS_GROUP, load_plugin
+
 
 @runtime_checkable
 class EventSink(Protocol):
@@ -47,3 +50,20 @@ class Backend(Protocol):
 
 
 BackendFactory = Callable[[Mapping[str, Any]], Backend]
+
+
+def create_backend(name: str, options: Mapping[str, Any]) -> Backend:
+    """Create the backend registered as ``name`` with ``options``.
+
+    Raises:
+        RegistryError: when no backend of that name is installed (with a did-you-mean).
+        UsageError: when the backend rejects its options (its message, prefixed by the name).
+    """
+    factory = load_plugin(BACKENDS_GROUP, name, "backend")
+    try:
+        backend: Backend = factory(dict(options))
+    except ClutterbtError:
+        raise
+    except (ValueError, TypeError, KeyError) as error:
+        raise UsageError(f"backend '{name}': {error}") from None
+    return backend

@@ -232,9 +232,6 @@ class _Builder:
         return behaviour
 
 
-
-
-
 def build_tree(loaded: LoadedTree, *, mocks: Sequence[MockRule] = (), registry: NodeRegistry | None = None) -> BuiltTree:
     """Build ``loaded`` into py_trees behaviours (clearing the blackboard first).
 
@@ -252,5 +249,3 @@ def build_tree(loaded: LoadedTree, *, mocks: Sequence[MockRule] = (), registry: 
         raise UsageError(f"--mock pattern {', '.join(repr(u) for u in unused)} matches no node; node paths: {paths}")
     tree = py_trees.trees.BehaviourTree(root)
     return BuiltTree(tree, builder.nodes, loaded.resolved, builder.kinds, builder.types, builder.mocked)
-
-

@@ -58,7 +58,10 @@ def check_tree(tree: ResolvedTree, registry: NodeRegistry) -> list[Diagnostic]:
             if port.is_literal:
                 data_type = inputs[name].data_type
                 if not is_literal_type(data_type):
-                    error(port.loc, f"port '{name}' of {node.type} takes a {type_name(data_type)}, which cannot be written in a tree file: bind it to a blackboard key")
+                    error(
+                        port.loc,
+                        f"port '{name}' of {node.type} takes a {type_name(data_type)}, which cannot be written in a tree file: bind it to a blackboard key",
+                    )
                     continue
                 origin = f" (from ${port.param})" if port.param else ""
                 try:
@@ -95,7 +98,9 @@ def check_data_flow(tree: ResolvedTree, registry: NodeRegistry) -> list[Diagnost
         if writer is None:
             if key not in reported:
                 reported.add(key)
-                diagnostics.append(Diagnostic(loc, f"{reader} reads {{{key}}}, which no earlier node writes and no parameter or blackboard entry provides"))
+                diagnostics.append(
+                    Diagnostic(loc, f"{reader} reads {{{key}}}, which no earlier node writes and no parameter or blackboard entry provides")
+                )
             return
         if not compatible(writer.data_type, data_type):
             diagnostics.append(

@@ -26,8 +26,11 @@ class Clock(Protocol):
 
 
 class WallClock:
-    """Real time. ``advance(dt)`` sleeps until ``dt`` after the previous advance, so the
-    tick period holds even when ticks take time (and never sleeps when they run late)."""
+    """Real time.
+
+    ``advance(dt)`` sleeps until ``dt`` after the previous advance, so the tick period
+    holds even when ticks take time (and never sleeps when they run late).
+    """
 
     def __init__(self) -> None:
         self._start = time.monotonic()

@@ -10,7 +10,6 @@ import operator
 from collections.abc import Callable
 from typing import Any, ClassVar
 
-
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
@@ -31,10 +30,10 @@ def parse_status(text: str) -> Status:
 class Wait(Node):
     """Stays RUNNING for `duration` seconds of the run's clock (sim time in simulation), then succeeds."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    INPUT_PORTS = {
         "duration": PortInformation(float, description="seconds to wait on the run's clock"),
     }
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    OUTPUT_PORTS = {}
 
     def initialise(self) -> None:
         self._until = self.clock.now() + float(self.get_input("duration"))
@@ -51,11 +50,11 @@ class Wait(Node):
 class Log(Node):
     """Writes `message` to the run log (and the console) and succeeds."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    INPUT_PORTS = {
         "message": PortInformation(str, description="text to log"),
         "level": PortInformation(str, required=False, default_value="info", description="info | warning | error"),
     }
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    OUTPUT_PORTS = {}
 
     def update(self) -> Status:
         message = self.get_input("message")
@@ -67,10 +66,10 @@ class Log(Node):
 class Set(Node):
     """Writes `value` to its `output` key and succeeds."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    INPUT_PORTS = {
         "value": PortInformation(object, description="value to write"),
     }
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    OUTPUT_PORTS = {
         "output": PortInformation(object, description="where the value goes"),
     }
 
@@ -93,12 +92,12 @@ _OPERATORS: dict[str, Callable[[Any, Any], Any]] = {
 class Check(Node):
     """Succeeds when `value` `op` `expected` holds (op: ==, !=, <, <=, >, >=, in), fails otherwise."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    INPUT_PORTS = {
         "value": PortInformation(object, description="the value to test, usually a {key}"),
         "expected": PortInformation(object, description="what to compare it with"),
         "op": PortInformation(str, required=False, default_value="==", description="==, !=, <, <=, >, >= or in"),
     }
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    OUTPUT_PORTS = {}
 
     def update(self) -> Status:
         op = self.get_input("op")
@@ -116,11 +115,11 @@ class Check(Node):
 class Increment(Node):
     """Writes `value` + `by` to `result` (a counter: bind `value` and `result` to the same key)."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    INPUT_PORTS = {
         "value": PortInformation(int, description="the current count"),
         "by": PortInformation(int, required=False, default_value=1, description="the step"),
     }
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    OUTPUT_PORTS = {
         "result": PortInformation(int, description="value + by"),
     }
 
@@ -143,24 +142,24 @@ class _Constant(Node):
 class Success(_Constant):
     """Always succeeds."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    INPUT_PORTS = {}
+    OUTPUT_PORTS = {}
     STATUS = Status.SUCCESS
 
 
 class Failure(_Constant):
     """Always fails."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    INPUT_PORTS = {}
+    OUTPUT_PORTS = {}
     STATUS = Status.FAILURE
 
 
 class Running(_Constant):
     """Always running (until halted)."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    INPUT_PORTS = {}
+    OUTPUT_PORTS = {}
     STATUS = Status.RUNNING
 
 
@@ -220,11 +219,11 @@ class ScriptedBase(Node):
 class Scripted(ScriptedBase):
     """Returns the statuses in `statuses`, one per tick, the last repeating; `delay` holds each back."""
 
-    INPUT_PORTS: ClassVar[dict[str, PortInformation]] = {
+    INPUT_PORTS = {
         "statuses": PortInformation(list[str], description="e.g. [RUNNING, FAILURE, SUCCESS]"),
         "delay": PortInformation(float, required=False, default_value=0.0, description="seconds of the run's clock before each status"),
     }
-    OUTPUT_PORTS: ClassVar[dict[str, PortInformation]] = {}
+    OUTPUT_PORTS = {}
 
 
 BUILTIN_NODES: tuple[type[Node], ...] = (Wait, Log, Set, Check, Increment, Success, Failure, Running, Scripted)
@@ -234,5 +233,3 @@ def register(registry: NodeRegistry) -> None:
     """Entry point of ``clutterbt.nodes``: the executive's own node types."""
     for cls in BUILTIN_NODES:
         registry.register(cls)
-
-

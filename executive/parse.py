@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import types
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -73,9 +74,9 @@ def parse_type_name(text: Any) -> Any | None:
     if first not in PARAM_TYPES or (second is not None and second not in PARAM_TYPES):
         return None
     if outer == "list" and second is None:
-        return list[PARAM_TYPES[first]]  # type: ignore[misc]
+        return types.GenericAlias(list, (PARAM_TYPES[first],))
     if outer == "dict" and second is not None:
-        return dict[PARAM_TYPES[first], PARAM_TYPES[second]]  # type: ignore[misc]
+        return types.GenericAlias(dict, (PARAM_TYPES[first], PARAM_TYPES[second]))
     return None
 
 
@@ -119,7 +120,9 @@ class _Parser:
             return None
         for key in document:
             if key not in TOP_LEVEL_KEYS:
-                self.error(document.key_locs[key], f"unknown section '{key}'{suggest(str(key), TOP_LEVEL_KEYS)}; sections are {', '.join(TOP_LEVEL_KEYS)}")
+                self.error(
+                    document.key_locs[key], f"unknown section '{key}'{suggest(str(key), TOP_LEVEL_KEYS)}; sections are {', '.join(TOP_LEVEL_KEYS)}"
+                )
         name = document.get("tree")
         if not isinstance(name, str) or not _IDENT_RE.match(name):
             where = document.value_locs.get("tree", document.loc)
@@ -163,13 +166,19 @@ class _Parser:
                 continue
             for field_name in body:
                 if field_name not in ("type", "default", "description"):
-                    self.error(body.key_locs[field_name], f"unknown field '{field_name}' of parameter '{name}'{suggest(str(field_name), ('type', 'default', 'description'))}")
+                    self.error(
+                        body.key_locs[field_name],
+                        f"unknown field '{field_name}' of parameter '{name}'{suggest(str(field_name), ('type', 'default', 'description'))}",
+                    )
             has_default = "default" in body
             default = plain(body.get("default"))
             if "type" in body:
                 data_type = parse_type_name(body["type"])
                 if data_type is None:
-                    self.error(body.value_locs["type"], f"unknown type {body['type']!r} of parameter '{name}'; types are {', '.join(PARAM_TYPES)}, list[T], dict[K, V]")
+                    self.error(
+                        body.value_locs["type"],
+                        f"unknown type {body['type']!r} of parameter '{name}'; types are {', '.join(PARAM_TYPES)}, list[T], dict[K, V]",
+                    )
                     continue
             elif has_default:
                 data_type = infer_type(default)
@@ -309,7 +318,9 @@ class _Parser:
             body_loc, type_loc = value.value_locs[node_type], value.key_locs[node_type]
         elif isinstance(value, LocatedMap) and value:
             keys = ", ".join(str(k) for k in value)
-            self.error(value.loc, f"a node is a mapping with one key, its type ('Type: {{ports}}'); found keys {keys} — check the indentation of its fields")
+            self.error(
+                value.loc, f"a node is a mapping with one key, its type ('Type: {{ports}}'); found keys {keys} — check the indentation of its fields"
+            )
             return None
         else:
             self.error(getattr(value, "loc", loc), "expected a node: 'Type: {ports}', a composite, a decorator or a subtree")
@@ -364,11 +375,16 @@ class _Parser:
         node = NodeSpec(keyword.kind, node_type, self.node_name(body, default_name), type_loc, explicit_name=NODE_NAME_KEY in body)
         for field_name, raw in body.items():
             if field_name not in allowed:
-                self.error(body.key_locs[field_name], f"unknown field '{field_name}' of {node_type}{suggest(str(field_name), allowed)}; fields are {', '.join(allowed)}")
+                self.error(
+                    body.key_locs[field_name],
+                    f"unknown field '{field_name}' of {node_type}{suggest(str(field_name), allowed)}; fields are {', '.join(allowed)}",
+                )
             elif field_name in keyword.options:
                 binding = self.parse_binding(raw, body.value_locs[field_name])
                 if binding is not None and binding.kind is BindingKind.KEY:
-                    self.error(binding.loc, f"'{field_name}' of {node_type} is fixed when the tree is built: a literal or a $parameter, not a blackboard key")
+                    self.error(
+                        binding.loc, f"'{field_name}' of {node_type} is fixed when the tree is built: a literal or a $parameter, not a blackboard key"
+                    )
                 elif binding is not None:
                     node.options[field_name] = binding
         for option, option_spec in keyword.options.items():
@@ -407,14 +423,20 @@ class _Parser:
             return None
         for field_name in body:
             if field_name not in fields:
-                self.error(body.key_locs[field_name], f"unknown field '{field_name}' of subtree{suggest(str(field_name), fields)}; fields are {', '.join(fields)}")
+                self.error(
+                    body.key_locs[field_name],
+                    f"unknown field '{field_name}' of subtree{suggest(str(field_name), fields)}; fields are {', '.join(fields)}",
+                )
         ref: str = body["file"]
         target = find_tree(ref, relative_to=path.parent, search_paths=self.search_paths)
         if target is None:
-            self.error(body.value_locs["file"], f"subtree file '{ref}' not found (looked beside {display_path(path)}, in the search paths and in the shipped trees)")
+            self.error(
+                body.value_locs["file"],
+                f"subtree file '{ref}' not found (looked beside {display_path(path)}, in the search paths and in the shipped trees)",
+            )
             return None
         if target in stack:
-            chain = " -> ".join(display_path(p) for p in (*stack[stack.index(target):], target))
+            chain = " -> ".join(display_path(p) for p in (*stack[stack.index(target) :], target))
             self.error(body.value_locs["file"], f"subtree include cycle: {chain}")
             return None
         included = self.parse_file(target, stack)

@@ -56,7 +56,7 @@ class NodeType:
 
     def create(self, name: str) -> py_trees.behaviour.Behaviour:
         """A new instance named ``name`` (its ports are wired later, by the builder)."""
-        return self.cls(name=name)  # type: ignore[call-arg]
+        return self.cls(name=name)
 
 
 def _description_of(cls: type) -> str:
@@ -138,8 +138,10 @@ def load_entry_point(entry_point: metadata.EntryPoint) -> Any:
     """Load ``entry_point``, turning any import failure into a :class:`RegistryError` naming it."""
     try:
         return entry_point.load()
-    except Exception as error:  # noqa: BLE001 - a broken plugin must not crash the CLI with a traceback
-        raise RegistryError(f"cannot load entry point '{entry_point.name}' ({entry_point.value}) of {entry_point.group}: {type(error).__name__}: {error}") from error
+    except Exception as error:
+        raise RegistryError(
+            f"cannot load entry point '{entry_point.name}' ({entry_point.value}) of {entry_point.group}: {type(error).__name__}: {error}"
+        ) from error
 
 
 def plugins(group: str) -> dict[str, metadata.EntryPoint]:

@@ -35,7 +35,11 @@ def _quote(text: str) -> str:
 
 def to_dot(shape: Sequence[ShapeNode], statuses: Mapping[str, str] | None = None, title: str = "tree") -> str:
     """The tree as graphviz dot text (top to bottom, children in tick order)."""
-    lines = [f"digraph {_quote(title)} {{", '  graph [rankdir=TB, ordering=out, fontname="Helvetica"];', '  node [fontname="Helvetica", fontsize=11, style=filled, fillcolor="#ffffff"];']
+    lines = [
+        f"digraph {_quote(title)} {{",
+        '  graph [rankdir=TB, ordering=out, fontname="Helvetica"];',
+        '  node [fontname="Helvetica", fontsize=11, style=filled, fillcolor="#ffffff"];',
+    ]
     ids = {node.path: f"n{i}" for i, node in enumerate(shape)}
     for node in shape:
         if node.kind == "composite" or node.type == "guard":

@@ -102,19 +102,23 @@ class _Resolver:
             return node
         names: dict[str, int] = {}
         for child in spec.children:
+            unique = child
             if child.name in names:
                 if child.explicit_name:
                     self.error(child.loc, f"two children of {path} are named '{child.name}': names must differ among siblings")
                 names[child.name] += 1
-                child = _renamed(child, f"{child.name}#{names[child.name]}")
+                unique = replace(child, name=f"{child.name}#{names[child.name]}")
             else:
                 names[child.name] = 1
-            node.children.append(self.node(child, scope, path))
+            node.children.append(self.node(unique, scope, path))
         if spec.type == "parallel":
             known = {c.name for c in node.children}
             for selected in node.options.get("selected", []):
                 if selected not in known:
-                    self.error(node.option_locs.get("selected", spec.loc), f"'selected' names '{selected}', which is not a child of {path}{suggest(selected, sorted(known))}")
+                    self.error(
+                        node.option_locs.get("selected", spec.loc),
+                        f"'selected' names '{selected}', which is not a child of {path}{suggest(selected, sorted(known))}",
+                    )
             if node.options.get("policy") == "success_on_selected" and not node.options.get("selected"):
                 self.error(spec.loc, "policy success_on_selected needs 'selected': the names of the children that must succeed")
         return node
@@ -163,37 +167,40 @@ class _Resolver:
                 ports = ", ".join(tree.ports) or "none"
                 self.error(binding.loc, f"subtree '{tree.name}' has no port '{name}'{suggest(name, list(tree.ports))}; its ports: {ports}")
         for name, port in tree.ports.items():
-            binding = spec.ports.get(name)
-            if binding is None:
+            bound = spec.ports.get(name)
+            if bound is None:
                 own = join_key(namespace, name)
                 key_map[name] = own
                 if port.has_default:
                     node.seeds.append(Seed(own, port.default, port.data_type, port.loc, f"default of port '{name}' of subtree '{tree.name}'"))
                 elif port.required:
-                    self.error(spec.loc, f"subtree '{tree.name}' needs port '{name}' ({port.direction.value}, {type_name(port.data_type)}){': ' + port.description if port.description else ''}")
+                    self.error(
+                        spec.loc,
+                        f"subtree '{tree.name}' needs port '{name}' ({port.direction.value}, {type_name(port.data_type)}){': ' + port.description if port.description else ''}",
+                    )
                 continue
-            if binding.kind is BindingKind.KEY:
-                absolute = scope.key(binding.value)
+            if bound.kind is BindingKind.KEY:
+                absolute = scope.key(bound.value)
                 key_map[name] = absolute
                 if port.direction in (Direction.IN, Direction.INOUT):
-                    node.reads.append((absolute, port.data_type, binding.loc))
+                    node.reads.append((absolute, port.data_type, bound.loc))
                 if port.direction in (Direction.OUT, Direction.INOUT):
                     node.writes.append((absolute, port.data_type, port.loc))
                 continue
             if port.direction is not Direction.IN:
-                self.error(binding.loc, f"port '{name}' of subtree '{tree.name}' is an {port.direction.value} port: bind it to a blackboard key")
+                self.error(bound.loc, f"port '{name}' of subtree '{tree.name}' is an {port.direction.value} port: bind it to a blackboard key")
                 continue
-            ok, value = self.param_value(binding, scope, f"port '{name}' of subtree '{tree.name}'")
+            ok, value = self.param_value(bound, scope, f"port '{name}' of subtree '{tree.name}'")
             if not ok:
                 continue
             try:
                 value = conform(value, port.data_type, f"port '{name}' of subtree '{tree.name}'")
             except TypeMismatch as error:
-                self.error(binding.loc, str(error))
+                self.error(bound.loc, str(error))
                 continue
             own = join_key(namespace, name)
             key_map[name] = own
-            node.seeds.append(Seed(own, value, port.data_type, binding.loc, f"port '{name}' of subtree '{tree.name}'"))
+            node.seeds.append(Seed(own, value, port.data_type, bound.loc, f"port '{name}' of subtree '{tree.name}'"))
         if tree.root is None:
             return None
         inner_scope = _Scope(tree, namespace, params, key_map)
@@ -214,12 +221,10 @@ class _Resolver:
             elif param.has_default:
                 values[name] = param.default
             else:
-                self.error(loc, f"{owner} needs parameter '{name}' ({type_name(param.data_type)}){': ' + param.description if param.description else ''}")
+                self.error(
+                    loc, f"{owner} needs parameter '{name}' ({type_name(param.data_type)}){': ' + param.description if param.description else ''}"
+                )
         return values
-
-
-def _renamed(spec: NodeSpec, name: str) -> NodeSpec:
-    return replace(spec, name=name)
 
 
 def resolve(

@@ -122,8 +122,8 @@ def read_events(path: Path) -> list[dict[str, Any]]:
     """Every event of an ``events.jsonl`` file; a torn last line (a killed run) is skipped."""
     events: list[dict[str, Any]] = []
     with path.open(encoding="utf-8") as stream:
-        for line in stream:
-            line = line.strip()
+        for raw in stream:
+            line = raw.strip()
             if not line:
                 continue
             try:

@@ -110,7 +110,9 @@ def _raising_node(tb: TracebackType | None, nodes: set[int]) -> py_trees.behavio
 class Runner:
     """Runs one built tree. ``backend`` (optional) is also the clock; else ``clock`` or a wall clock."""
 
-    def __init__(self, built: BuiltTree, *, backend: Any = None, clock: Clock | None = None, settings: RunSettings | None = None, log: EventLog | None = None) -> None:
+    def __init__(
+        self, built: BuiltTree, *, backend: Any = None, clock: Clock | None = None, settings: RunSettings | None = None, log: EventLog | None = None
+    ) -> None:
         self.built = built
         self.backend = backend
         self.clock: Clock = backend if backend is not None else (clock or WallClock())
@@ -187,7 +189,7 @@ class Runner:
     def run(self) -> RunResult:
         """Tick until the tree ends, time runs out or a signal arrives; write log and summary."""
         started_wall = time.monotonic()
-        started_at = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
+        started_at = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
         outcome, reason = "ERROR", "the run did not start"
         start_clock = 0.0
         with self._signals():

@@ -102,7 +102,11 @@ KEYWORDS: dict[str, Keyword] = {
     "one_shot": Keyword(
         NodeKind.DECORATOR,
         "Runs the child to completion once, then keeps returning that result.",
-        {"policy": OptionSpec(str, "on_completion", "on_completion (success or failure) | on_success (retry until it succeeds)", _one_of(*ONE_SHOT_POLICIES))},
+        {
+            "policy": OptionSpec(
+                str, "on_completion", "on_completion (success or failure) | on_success (retry until it succeeds)", _one_of(*ONE_SHOT_POLICIES)
+            )
+        },
         ("child",),
     ),
     "guard": Keyword(

@@ -38,48 +38,50 @@ def _location(file: str, mark: yaml.Mark | None) -> SourceLocation:
     return SourceLocation(file, mark.line + 1, mark.column + 1)
 
 
-def _make_loader(file: str, text: str) -> yaml.SafeLoader:
-    duplicates: list[Diagnostic] = []
+# libyaml's parser when PyYAML was built with it (much faster on big trees), else pure Python;
+# both run the safe constructor, so no tag can build an arbitrary Python object.
+_SafeBase: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
-    def construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> LocatedMap:
-        loader.flatten_mapping(node)
+
+class _LocatedLoader(_SafeBase):  # type: ignore[valid-type,misc]
+    """A safe loader building :class:`LocatedMap`/:class:`LocatedList` and noting duplicate keys."""
+
+    def __init__(self, stream: str, file: str) -> None:
+        super().__init__(stream)
+        self.file = file
+        self.duplicates: list[Diagnostic] = []
+
+    def construct_located_mapping(self, node: yaml.MappingNode) -> LocatedMap:
+        self.flatten_mapping(node)
         result = LocatedMap()
-        result.loc = _location(file, node.start_mark)
+        result.loc = _location(self.file, node.start_mark)
         result.key_locs = {}
         result.value_locs = {}
         for key_node, value_node in node.value:
-            key = loader.construct_object(key_node, deep=True)
+            key = self.construct_object(key_node, deep=True)
+            where = _location(self.file, key_node.start_mark)
             try:
                 hash(key)
             except TypeError:
-                duplicates.append(Diagnostic(_location(file, key_node.start_mark), "a mapping key must be a scalar"))
+                self.duplicates.append(Diagnostic(where, "a mapping key must be a scalar"))
                 continue
             if key in result:
-                duplicates.append(
-                    Diagnostic(
-                        _location(file, key_node.start_mark),
-                        f"duplicate key {key!r} (first at line {result.key_locs[key].line})",
-                    )
-                )
+                self.duplicates.append(Diagnostic(where, f"duplicate key {key!r} (first at line {result.key_locs[key].line})"))
                 continue
-            result[key] = loader.construct_object(value_node, deep=True)
-            result.key_locs[key] = _location(file, key_node.start_mark)
-            result.value_locs[key] = _location(file, value_node.start_mark)
+            result[key] = self.construct_object(value_node, deep=True)
+            result.key_locs[key] = where
+            result.value_locs[key] = _location(self.file, value_node.start_mark)
         return result
 
-    def construct_sequence(loader: yaml.SafeLoader, node: yaml.SequenceNode) -> LocatedList:
-        result = LocatedList(loader.construct_object(child, deep=True) for child in node.value)
-        result.loc = _location(file, node.start_mark)
-        result.item_locs = [_location(file, child.start_mark) for child in node.value]
+    def construct_located_sequence(self, node: yaml.SequenceNode) -> LocatedList:
+        result = LocatedList(self.construct_object(child, deep=True) for child in node.value)
+        result.loc = _location(self.file, node.start_mark)
+        result.item_locs = [_location(self.file, child.start_mark) for child in node.value]
         return result
 
-    # Registered on this loader instance's class copy so no global loader state changes.
-    loader_class = type("_LocatedSafeLoader", (yaml.SafeLoader,), {})
-    loader_class.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
-    loader_class.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, construct_sequence)
-    loader = loader_class(text)
-    loader.clutterbt_duplicates = duplicates  # type: ignore[attr-defined]
-    return loader
+
+_LocatedLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _LocatedLoader.construct_located_mapping)
+_LocatedLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _LocatedLoader.construct_located_sequence)
 
 
 def load_located(text: str, file: str) -> Any:
@@ -93,7 +95,7 @@ def load_located(text: str, file: str) -> Any:
         TreeError: on a YAML syntax error, an unsafe tag, a non-scalar or duplicate key,
             or more than one document in the file.
     """
-    loader = _make_loader(file, text)
+    loader = _LocatedLoader(text, file)
     try:
         document = loader.get_single_data()
     except yaml.MarkedYAMLError as error:
@@ -107,7 +109,6 @@ def load_located(text: str, file: str) -> Any:
         raise TreeError([Diagnostic(SourceLocation(file), f"YAML error: {error}")]) from None
     finally:
         loader.dispose()
-    duplicates: list[Diagnostic] = loader.clutterbt_duplicates  # type: ignore[attr-defined]
-    if duplicates:
-        raise TreeError(duplicates)
+    if loader.duplicates:
+        raise TreeError(loader.duplicates)
     return document

@@ -1,1 +1,1 @@
-"""s"""
+"""clutterbt.skills: robot capabilities as pure algorithms plus thin behaviours (paper A and B skills)."""

@@ -1,1 +1,1 @@
-"""t"""
+"""clutterbt.trees: the shipped tree files (package data), addressable by stem."""

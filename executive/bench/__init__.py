@@ -1,1 +1,1 @@
-
+"""The benchmark interface and the executive's own benchmarks."""

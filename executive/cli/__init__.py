@@ -1,1 +1,1 @@
-
+"""The ``clutterbt`` command line."""

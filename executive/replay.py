@@ -1,0 +1,78 @@
+"""Statuses at any tick, from ``events.jsonl`` alone.
+
+A run logs its tree's structure first and then every status change with its tick;
+replaying applies the changes up to a tick. Halting after the last tick (an interrupt,
+a timeout) is logged at that tick too, so the final replayed statuses are the live
+final statuses.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .errors import UsageError
+from .runlog import read_events
+from .treeview import ShapeNode, text_tree
+
+
+@dataclass
+class Replay:
+    """A run's structure and its status changes, by tick."""
+
+    shape: list[ShapeNode]
+    changes: dict[int, list[dict[str, Any]]]
+    last_tick: int
+
+    @classmethod
+    def from_events(cls, events: list[dict[str, Any]]) -> Replay:
+        """From the events of a run (the first must be the ``tree`` event)."""
+        if not events or events[0].get("event") != "tree":
+            raise UsageError("not a clutterbt run log: the first event must describe the tree")
+        shape = [ShapeNode.from_json(n) for n in events[0]["nodes"]]
+        changes: dict[int, list[dict[str, Any]]] = {}
+        last = 0
+        for event in events:
+            if event.get("event") == "status":
+                changes.setdefault(int(event["tick"]), []).append(event)
+                last = max(last, int(event["tick"]))
+            elif event.get("event") == "end":
+                last = max(last, int(event["tick"]))
+        return cls(shape, changes, last)
+
+    @classmethod
+    def load(cls, run_dir: Path) -> Replay:
+        """From ``run_dir/events.jsonl``; :class:`UsageError` when there is none."""
+        path = run_dir / "events.jsonl" if run_dir.is_dir() else run_dir
+        if not path.is_file():
+            raise UsageError(f"{run_dir}: no events.jsonl here (give a run folder written by 'clutterbt run')")
+        return cls.from_events(read_events(path))
+
+    def at(self, tick: int) -> tuple[dict[str, str], dict[str, str]]:
+        """Statuses and feedback messages by path after tick ``tick``."""
+        statuses = {node.path: "INVALID" for node in self.shape}
+        feedback: dict[str, str] = {}
+        for t in sorted(self.changes):
+            if t > tick:
+                break
+            for change in self.changes[t]:
+                statuses[change["node"]] = change["new"]
+                feedback[change["node"]] = change.get("feedback") or ""
+        return statuses, feedback
+
+    def ticks(self) -> Iterator[tuple[int, dict[str, str], dict[str, str]]]:
+        """Every tick from 1 to the last, with the statuses after it (one pass, no re-scan)."""
+        statuses = {node.path: "INVALID" for node in self.shape}
+        feedback: dict[str, str] = {}
+        for tick in range(1, self.last_tick + 1):
+            for change in self.changes.get(tick, []):
+                statuses[change["node"]] = change["new"]
+                feedback[change["node"]] = change.get("feedback") or ""
+            yield tick, dict(statuses), dict(feedback)
+
+    def render(self, tick: int) -> str:
+        """The tree's text at ``tick``."""
+        statuses, feedback = self.at(tick)
+        return text_tree(self.shape, statuses, feedback)
