@@ -11,6 +11,7 @@ process runs one tree at a time.
 from __future__ import annotations
 
 import fnmatch
+import math
 import re
 import types
 from collections.abc import Sequence
@@ -26,6 +27,7 @@ from .errors import UsageError
 from .load import LoadedTree
 from .node import Node
 from .nodes import ScriptedBase, parse_status
+from .ptypes import type_name
 from .registry import NodeRegistry
 from .resolved import ResolvedNode, ResolvedTree
 from .spec import NodeKind
@@ -64,8 +66,8 @@ class MockRule:
             delay = float(delay_text) if delay_text else 0.0
         except ValueError as error:
             raise UsageError(f"--mock '{text}': {error}") from None
-        if delay < 0:
-            raise UsageError(f"--mock '{text}': the delay must be >= 0 seconds")
+        if not math.isfinite(delay) or delay < 0:
+            raise UsageError(f"--mock '{text}': the delay must be a number of seconds >= 0")
         return cls(pattern.strip(), statuses, delay)
 
     def matches(self, path: str) -> bool:
@@ -126,16 +128,14 @@ class _Builder:
     def __init__(self, registry: NodeRegistry, mocks: Sequence[MockRule]) -> None:
         self.registry = registry
         self.mocks = list(mocks)
-        self.used: set[int] = set()
         self.nodes: list[tuple[str, py_trees.behaviour.Behaviour]] = []
         self.kinds: dict[str, str] = {}
         self.types: dict[str, str] = {}
         self.mocked: list[str] = []
 
     def build(self, node: ResolvedNode) -> py_trees.behaviour.Behaviour:
-        for index, rule in enumerate(self.mocks):
+        for rule in self.mocks:
             if rule.matches(node.path):
-                self.used.add(index)
                 return self.mock(node, rule)
         index = len(self.nodes)
         self.nodes.append((node.path, py_trees.behaviours.Dummy("placeholder")))
@@ -236,16 +236,23 @@ def build_tree(loaded: LoadedTree, *, mocks: Sequence[MockRule] = (), registry: 
     """Build ``loaded`` into py_trees behaviours (clearing the blackboard first).
 
     Raises:
-        UsageError: when a mock rule matches no node (the message lists the paths).
+        UsageError: when a mock rule matches no node (the message lists the paths), or a
+            required input port of a root subtree file has no value.
     """
+    missing = loaded.resolved.missing_inputs
+    if missing:
+        ports = loaded.spec.ports
+        wanted = ", ".join(f"--set {name}=<{type_name(ports[name].data_type)}>" for name in missing)
+        raise UsageError(f"tree '{loaded.name}' takes input ports a parent tree normally gives; to run it alone give {wanted}")
     py_trees.blackboard.Blackboard.clear()
     builder = _Builder(registry or loaded.registry, mocks)
+    all_paths = [node.path for node in loaded.resolved.root.walk()]
+    unused = [rule.pattern for rule in mocks if not any(rule.matches(path) for path in all_paths)]
+    if unused:
+        paths = ", ".join(all_paths)
+        raise UsageError(f"--mock pattern {', '.join(repr(u) for u in unused)} matches no node; node paths: {paths}")
     for seed in loaded.resolved.seeds:
         py_trees.blackboard.Blackboard.set(seed.key, seed.value)
     root = builder.build(loaded.resolved.root)
-    unused = [rule.pattern for index, rule in enumerate(builder.mocks) if index not in builder.used]
-    if unused:
-        paths = ", ".join(path for path, _ in builder.nodes)
-        raise UsageError(f"--mock pattern {', '.join(repr(u) for u in unused)} matches no node; node paths: {paths}")
     tree = py_trees.trees.BehaviourTree(root)
     return BuiltTree(tree, builder.nodes, loaded.resolved, builder.kinds, builder.types, builder.mocked)

@@ -25,7 +25,7 @@ def port_rows(node_type: NodeType) -> list[dict[str, str]]:
 
 
 def _row(name: str, direction: str, info: PortInformation) -> dict[str, str]:
-    required = info.required and not info.has_default
+    required = direction == "in" and info.required and not info.has_default
     return {
         "name": name,
         "direction": direction,

@@ -50,7 +50,9 @@ def check_tree(tree: ResolvedTree, registry: NodeRegistry) -> list[Diagnostic]:
         for name, port in node.ports.items():
             if name not in inputs and name not in outputs:
                 all_ports = sorted([*inputs, *outputs])
-                error(port.loc, f"unknown port '{name}' of {node.type}{suggest(name, all_ports)}; its ports: {_port_list(all_ports)}")
+                error(
+                    port.name_loc or port.loc, f"unknown port '{name}' of {node.type}{suggest(name, all_ports)}; its ports: {_port_list(all_ports)}"
+                )
                 continue
             if name in outputs and port.is_literal:
                 error(port.loc, f"output port '{name}' of {node.type} must be bound to a blackboard key, e.g. \"{{{name}}}\"")

@@ -16,10 +16,14 @@ from py_trees.ports import BehaviourWithPorts
 
 from .backend import EventSink
 from .clock import Clock
+from .errors import UsageError
 
 
-class SetupError(RuntimeError):
-    """A node could not be set up (for example, it needs a backend and the run has none)."""
+class SetupError(UsageError):
+    """A node cannot run as configured (for example, it needs a backend and the run has none).
+
+    It is a :class:`~.errors.UsageError`: the run ends with exit code 2, as for any bad input.
+    """
 
 
 class Node(BehaviourWithPorts):

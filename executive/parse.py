@@ -9,6 +9,7 @@ parsing goes on after an error so one run reports as many as it can.
 from __future__ import annotations
 
 import difflib
+import math
 import re
 import types
 from collections.abc import Sequence
@@ -277,7 +278,7 @@ class _Parser:
         numbers: dict[str, float | None] = {}
         for key in ("tick_period", "max_duration"):
             value = section.get(key)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0):
                 self.error(section.value_locs[key], f"'{key}' must be a number of seconds > 0")
                 value = None
             numbers[key] = None if value is None else float(value)
@@ -339,8 +340,12 @@ class _Parser:
         if NODE_NAME_KEY not in body:
             return default
         name = body[NODE_NAME_KEY]
-        if not isinstance(name, str) or not name.strip() or "/" in name:
-            self.error(body.value_locs[NODE_NAME_KEY], "a node's 'name' must be non-empty text without '/'")
+        where = body.value_locs[NODE_NAME_KEY]
+        if isinstance(name, bool):
+            self.error(where, f"a node's 'name' must be text; YAML read this name as the boolean {name}: quote it")
+            return default
+        if not isinstance(name, str) or not name.strip() or "/" in name or "#" in name:
+            self.error(where, "a node's 'name' must be non-empty text without '/' or '#' (they are reserved for paths)")
             return default
         return name
 
@@ -360,6 +365,7 @@ class _Parser:
             binding = self.parse_binding(raw, body.value_locs[port])
             if binding is not None:
                 node.ports[port] = binding
+                node.port_locs[port] = body.key_locs[port]
         return node
 
     def parse_keyword(
@@ -470,7 +476,7 @@ def parse_tree(path: Path, *, search_paths: Sequence[Path] = (), shown: str | No
 
     Returns:
         The spec (``None`` when the file could not be read as a tree at all) and the
-        diagnostics found, in file order.
+        diagnostics found, in the order found (:class:`~.errors.TreeError` sorts them).
     """
     parser = _Parser(search_paths)
     spec = parser.parse_file(path, (), shown)

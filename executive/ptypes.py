@@ -130,6 +130,12 @@ def parse_text(text: str, data_type: Any, what: str = "value") -> Any:
     """
     if data_type is str:
         return text
+    if data_type is float:
+        # YAML 1.1 reads "1e-3" as text; Python's float() reads every usual spelling of a number.
+        try:
+            return float(text)
+        except ValueError:
+            pass
     try:
         value = yaml.safe_load(text)
     except yaml.YAMLError as error:
@@ -143,6 +149,8 @@ def compatible(written: Any, read: Any) -> bool:
         return True
     if written == read:
         return True
+    if written is bool and read is int:
+        return False  # as in conform(): a bool is never an int
     if read is float and written is int:
         return True
     read_origin = typing.get_origin(read) or read
@@ -151,6 +159,11 @@ def compatible(written: Any, read: Any) -> bool:
         return any(compatible(written, arg) for arg in typing.get_args(read))
     if written_origin is typing.Union or written_origin is types.UnionType:
         return all(compatible(arg, read) for arg in typing.get_args(written))
-    if isinstance(written_origin, type) and isinstance(read_origin, type):
-        return issubclass(written_origin, read_origin)
-    return False
+    if not (isinstance(written_origin, type) and isinstance(read_origin, type) and issubclass(written_origin, read_origin)):
+        return False
+    written_args, read_args = typing.get_args(written), typing.get_args(read)
+    if not written_args or not read_args:
+        return True  # an unparametrised container on either side: only the container is known
+    if len(written_args) != len(read_args):
+        return False
+    return all(compatible(w, r) for w, r in zip(written_args, read_args, strict=True))

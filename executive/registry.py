@@ -97,6 +97,8 @@ class NodeRegistry:
             RegistryError: for a bad name, a class that is not a ports behaviour, a port
                 named ``name`` (reserved for the node's name) or a name already taken.
         """
+        if not isinstance(cls, type):
+            raise RegistryError(f"register() takes a node class, got the instance {cls!r}")
         name = name or cls.__name__
         if not _TYPE_NAME_RE.match(name) or name in KEYWORDS or name == SUBTREE:
             raise RegistryError(f"node type name '{name}' must be CamelCase (a capital letter, then letters, digits, '_')")

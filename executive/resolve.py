@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from .errors import Diagnostic, SourceLocation
-from .parse import suggest
+from .parse import infer_type, suggest
 from .ptypes import TypeMismatch, conform, parse_text, type_name
 from .resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
 from .spec import Binding, BindingKind, Direction, NodeKind, NodeSpec, ParamSpec, TreeSpec
@@ -43,6 +43,8 @@ class _Scope:
     namespace: str
     params: dict[str, Any]
     key_map: dict[str, str]
+    missing: frozenset[str] = frozenset()
+    """Declared parameters that got no value (already reported where the value was due)."""
 
     def key(self, key: str) -> str:
         if key.startswith("/"):
@@ -56,7 +58,7 @@ class _Scope:
 class _Resolver:
     def __init__(self) -> None:
         self.diagnostics: list[Diagnostic] = []
-        self.seeds: list[Seed] = []
+        self.namespaces: dict[str, str] = {}
 
     def error(self, loc: SourceLocation, message: str) -> None:
         self.diagnostics.append(Diagnostic(loc, message))
@@ -68,6 +70,8 @@ class _Resolver:
         if binding.kind is BindingKind.PARAM:
             if binding.value in scope.params:
                 return True, scope.params[binding.value]
+            if binding.value in scope.missing:
+                return False, None
             names = list(scope.tree.params)
             known = f"; parameters of '{scope.tree.name}' are {', '.join(names)}" if names else f"; '{scope.tree.name}' declares no parameters"
             self.error(binding.loc, f"{what}: unknown parameter ${binding.value}{suggest(binding.value, names)}{known}")
@@ -75,21 +79,21 @@ class _Resolver:
         self.error(binding.loc, f"{what} cannot be a blackboard key")
         return False, None
 
-    def port(self, name: str, binding: Binding, scope: _Scope) -> ResolvedPort | None:
+    def port(self, name: str, binding: Binding, scope: _Scope, name_loc: SourceLocation | None) -> ResolvedPort | None:
         if binding.kind is BindingKind.KEY:
-            return ResolvedPort(name, binding.loc, key=scope.key(binding.value))
+            return ResolvedPort(name, binding.loc, key=scope.key(binding.value), name_loc=name_loc)
         ok, value = self.param_value(binding, scope, f"port '{name}'")
         if not ok:
             return None
         param = binding.value if binding.kind is BindingKind.PARAM else None
-        return ResolvedPort(name, binding.loc, value=value, param=param)
+        return ResolvedPort(name, binding.loc, value=value, param=param, name_loc=name_loc)
 
     def node(self, spec: NodeSpec, scope: _Scope, parent_path: str) -> ResolvedNode:
         path = f"{parent_path.rstrip('/')}/{spec.name}"
         node = ResolvedNode(spec.kind, spec.type, spec.name, path, spec.loc, namespace=scope.namespace)
         if spec.kind is NodeKind.LEAF:
             for name, binding in spec.ports.items():
-                resolved = self.port(name, binding, scope)
+                resolved = self.port(name, binding, scope, spec.port_locs.get(name))
                 if resolved is not None:
                     node.ports[name] = resolved
         elif spec.kind in (NodeKind.COMPOSITE, NodeKind.DECORATOR):
@@ -161,6 +165,12 @@ class _Resolver:
                 except TypeMismatch as error:
                     self.error(binding.loc, str(error))
         params = self.complete_params(tree.params, values, spec.loc, f"subtree '{tree.name}'")
+        if namespace in self.namespaces:
+            self.error(
+                spec.loc,
+                f"subtree {node.path} would share the blackboard namespace {namespace} with {self.namespaces[namespace]}: give one a different 'name' or 'namespace'",
+            )
+        self.namespaces.setdefault(namespace, node.path)
         key_map: dict[str, str] = {}
         for name, binding in spec.ports.items():
             if name not in tree.ports:
@@ -203,7 +213,7 @@ class _Resolver:
             node.seeds.append(Seed(own, value, port.data_type, bound.loc, f"port '{name}' of subtree '{tree.name}'"))
         if tree.root is None:
             return None
-        inner_scope = _Scope(tree, namespace, params, key_map)
+        inner_scope = _Scope(tree, namespace, params, key_map, frozenset(tree.params) - set(params))
         self.blackboard_seeds(tree, inner_scope, node.seeds)
         return self.node(tree.root, inner_scope, node.path)
 
@@ -211,7 +221,7 @@ class _Resolver:
         for key, binding in tree.blackboard.items():
             ok, value = self.param_value(binding, scope, f"initial value of '{key}'")
             if ok:
-                into.append(Seed(scope.key(key), value, object, binding.loc, f"blackboard entry '{key}' of '{tree.name}'"))
+                into.append(Seed(scope.key(key), value, infer_type(value), binding.loc, f"blackboard entry '{key}' of '{tree.name}'"))
 
     def complete_params(self, specs: Mapping[str, ParamSpec], given: Mapping[str, Any], loc: SourceLocation, owner: str) -> dict[str, Any]:
         values: dict[str, Any] = {}
@@ -241,38 +251,49 @@ def resolve(
         set_text: values by parameter name, as command-line text (``--set name=value``),
             parsed by each parameter's declared type.
 
+    A root file that declares interface ``ports`` (a subtree file run alone) takes its
+    input ports' values the same way, by port name.
+
     Returns:
         The resolved tree (``None`` when the spec has no root) and the diagnostics.
     """
     resolver = _Resolver()
     where = spec.loc or SourceLocation(str(spec.file))
     given: dict[str, Any] = {}
+    inputs: dict[str, Any] = {}
+    settable = {name: (p.data_type, p.loc) for name, p in spec.params.items()}
+    settable.update({name: (p.data_type, p.loc) for name, p in spec.ports.items() if p.direction is not Direction.OUT and name not in settable})
     for source, items, from_text in (("parameter", params or {}, False), ("--set", set_text or {}, True)):
         for name, raw in items.items():
-            if name not in spec.params:
-                names = list(spec.params)
+            if name not in settable:
+                names = list(settable)
                 known = f"; its parameters are {', '.join(names)}" if names else "; it declares no parameters"
                 resolver.error(where, f"{source}: tree '{spec.name}' has no parameter '{name}'{suggest(name, names)}{known}")
                 continue
-            data_type = spec.params[name].data_type
+            data_type, declared_at = settable[name]
             try:
                 value = parse_text(raw, data_type, f"{source} {name}") if from_text else conform(raw, data_type, f"{source} {name}")
             except TypeMismatch as error:
-                resolver.error(where, str(error))
+                resolver.error(declared_at, f"{error} (declared here)")
                 continue
-            given[name] = value
+            (given if name in spec.params else inputs)[name] = value
     values = resolver.complete_params(spec.params, given, where, f"tree '{spec.name}'")
     if spec.root is None:
         return None, resolver.diagnostics
-    scope = _Scope(spec, "/", values, {name: f"/{name}" for name in spec.ports})
+    scope = _Scope(spec, "/", values, {name: f"/{name}" for name in spec.ports}, frozenset(spec.params) - set(values))
     seeds: list[Seed] = []
     provided: list[tuple[str, Any]] = []
+    missing: list[str] = []
     for name, port in spec.ports.items():
-        if port.has_default:
+        if name in inputs:
+            seeds.append(Seed(f"/{name}", inputs[name], port.data_type, port.loc, f"input port '{name}' given by the caller"))
+        elif port.has_default:
             seeds.append(Seed(f"/{name}", port.default, port.data_type, port.loc, f"default of port '{name}'"))
         elif port.direction is not Direction.OUT:
             provided.append((f"/{name}", port.data_type))
+            if port.required:
+                missing.append(name)
     resolver.blackboard_seeds(spec, scope, seeds)
     root = resolver.node(spec.root, scope, "/")
-    tree = ResolvedTree(spec.name, spec.file, root, values, spec.run, seeds, provided)
+    tree = ResolvedTree(spec.name, spec.file, root, values, spec.run, seeds, provided, missing)
     return tree, resolver.diagnostics

@@ -27,6 +27,7 @@ class ResolvedPort:
     key: str | None = None
     value: Any = None
     param: str | None = None
+    name_loc: SourceLocation | None = None
 
     @property
     def is_literal(self) -> bool:
@@ -88,3 +89,5 @@ class ResolvedTree:
     seeds: list[Seed] = field(default_factory=list)
     provided: list[tuple[str, Any]] = field(default_factory=list)
     """Keys the caller provides (a root file's interface inputs), with their types."""
+    missing_inputs: list[str] = field(default_factory=list)
+    """Required interface inputs of a root file that no ``--set``/``params`` value gave."""

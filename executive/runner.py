@@ -28,6 +28,7 @@ from py_trees.common import Status
 
 from .build import BuiltTree
 from .clock import Clock, VirtualClock, WallClock
+from .errors import UsageError
 from .render import RenderError, dot_available, render_to
 from .runlog import EventLog, summarise
 from .treeview import ShapeNode, text_tree
@@ -59,10 +60,14 @@ class RunResult:
     out_dir: Path | None
     statuses: dict[str, str] = field(default_factory=dict)
     actions: dict[str, int] = field(default_factory=dict)
+    bad_input: bool = False
+    """The run could not go on because of the user's input (e.g. a node needs a backend and there is none)."""
 
     @property
     def exit_code(self) -> int:
-        """0 success, 1 failure (including timeout and node errors), 130 interrupted."""
+        """0 success, 1 failure (including timeout and node errors), 2 bad input, 130 interrupted."""
+        if self.bad_input:
+            return EXIT_USAGE
         if self.outcome == "SUCCESS":
             return EXIT_SUCCESS
         if self.outcome == "INTERRUPTED":
@@ -125,6 +130,8 @@ class Runner:
         self._behaviours = [behaviour for _, behaviour in built.nodes]
         self._leaf = [built.kinds[path] in LEAF_KINDS for path in self._paths]
         self._last: list[Status] = [Status.INVALID] * len(self._paths)
+        self._last_feedback: list[str] = [""] * len(self._paths)
+        self._halted: tuple[dict[str, str], dict[str, str], str] | None = None
         self._index = {id(b): i for i, b in enumerate(self._behaviours)}
         self._collector = _TickedCollector()
         self.built.tree.add_visitor(self._collector)
@@ -160,26 +167,41 @@ class Runner:
         return self.built.root.status
 
     def _record(self, ticked: list[py_trees.behaviour.Behaviour]) -> None:
-        last, leaf, index = self._last, self._leaf, self._index
+        """Log every node whose status or feedback changed, or that ran again to the same status.
+
+        A node ticked while not RUNNING was (re-)entered: that is one action of its type, and
+        it is logged even when it ends with the status it had (a repeated child succeeding
+        again), so a replay sees every run of it.
+        """
+        last, last_feedback, leaf, index = self._last, self._last_feedback, self._leaf, self._index
+        entered: set[int] = set()
         for behaviour in ticked:
             i = index.get(id(behaviour))
-            if i is not None and leaf[i] and last[i] is not Status.RUNNING:
-                node_type = self.built.types[self._paths[i]]
-                self.actions[node_type] = self.actions.get(node_type, 0) + 1
+            if i is not None and last[i] is not Status.RUNNING:
+                entered.add(i)
+                if leaf[i]:
+                    node_type = self.built.types[self._paths[i]]
+                    self.actions[node_type] = self.actions.get(node_type, 0) + 1
         for i, behaviour in enumerate(self._behaviours):
-            status = behaviour.status
-            if status is not last[i]:
-                self.log.emit("status", node=self._paths[i], old=last[i].name, new=status.name, feedback=behaviour.feedback_message)
-                last[i] = status
+            status, feedback = behaviour.status, behaviour.feedback_message
+            if status is not last[i] or feedback != last_feedback[i] or (entered and i in entered):
+                self.log.emit("status", node=self._paths[i], old=last[i].name, new=status.name, feedback=feedback)
+                last[i], last_feedback[i] = status, feedback
         if self.on_tick is not None:
-            self.on_tick(self.ticks, self.statuses())
+            self.on_tick(self.log.tick, self.statuses())
 
     def statuses(self) -> dict[str, str]:
         """Every node's current status by path."""
         return {path: behaviour.status.name for path, behaviour in self.built.nodes}
 
     def halt(self, reason: str) -> None:
-        """Stop every RUNNING node (cancelling its work) and record the result as one more step."""
+        """Stop every RUNNING node (cancelling its work) and record it as one more step.
+
+        The halt is logged at step ``ticks + 1``, so a replay of the last tick still shows
+        what was running; the run folder's diagrams show the statuses just before the halt.
+        """
+        self._halted = (self.statuses(), {p: b.feedback_message for p, b in self.built.nodes}, reason)
+        self.log.tick = self.ticks + 1
         self.log.emit("halt", reason=reason)
         self.built.root.stop(Status.INVALID)
         self._record([])
@@ -192,6 +214,7 @@ class Runner:
         started_at = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
         outcome, reason = "ERROR", "the run did not start"
         start_clock = 0.0
+        bad_input = False
         with self._signals():
             try:
                 self.setup()
@@ -200,12 +223,16 @@ class Runner:
                 outcome, reason = self._loop(start_clock)
             except Exception as error:  # noqa: BLE001 - any node failure must still leave a log and summary
                 outcome, reason = "ERROR", self._describe_error(error)
-                self.log.emit("error", message=reason, traceback=traceback.format_exc(limit=8))
+                bad_input = isinstance(error, UsageError)
+                self.log.emit("error", message=reason, traceback=_last_frames(error))
+                self._safe_record()
                 self._safe_halt(reason)
             finally:
                 wall = time.monotonic() - started_wall
                 clock_time = self._safe_now() - start_clock
-                result = RunResult(outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions))
+                result = RunResult(
+                    outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions), bad_input
+                )
                 self.log.emit("end", outcome=outcome, reason=reason, ticks=self.ticks, clock_time=clock_time, wall_time=wall)
                 self.log.close()
                 self._write_outputs(result, started_at)
@@ -247,6 +274,14 @@ class Runner:
         where = self._paths[self._index[id(node)]] if node is not None else "the executive"
         return f"{where} raised {type(error).__name__}: {error}"
 
+    def _safe_record(self) -> None:
+        """Log what the tick that raised had changed so far (best effort)."""
+        try:
+            if self._is_setup:
+                self._record(self._collector.ticked)
+        except Exception as error:  # noqa: BLE001
+            self.log.emit("error", message=f"recording the failed tick failed too: {type(error).__name__}: {error}")
+
     def _safe_halt(self, reason: str) -> None:
         try:
             if self._is_setup:
@@ -285,7 +320,12 @@ class Runner:
         out.mkdir(parents=True, exist_ok=True)
         statuses = result.statuses
         feedback = {path: b.feedback_message for path, b in self.built.nodes}
-        (out / "tree.txt").write_text(text_tree(self.shape, statuses, feedback), encoding="utf-8")
+        header = ""
+        if self._halted is not None:
+            # Halting turns everything INVALID; what was running when it stopped is what a person wants to see.
+            statuses, feedback, why = self._halted
+            header = f"halted after tick {result.ticks} ({why}); statuses as they were then:\n"
+        (out / "tree.txt").write_text(header + text_tree(self.shape, statuses, feedback), encoding="utf-8")
         warnings: list[str] = []
         if self.settings.render:
             render_to(self.shape, "dot", out / "tree.dot", statuses, self.built.resolved.name)
@@ -318,6 +358,12 @@ class Runner:
             "warnings": warnings,
         }
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+
+
+def _last_frames(error: BaseException, frames: int = 12) -> list[str]:
+    """The exception's last ``frames`` traceback entries and its message, one string each."""
+    lines = traceback.format_exception(error)
+    return [line.rstrip() for line in lines[-frames:]]
 
 
 def default_clock(kind: str) -> Clock:

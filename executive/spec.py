@@ -106,6 +106,8 @@ class NodeSpec:
     subtree_params: dict[str, Binding] = field(default_factory=dict)
     namespace: str | None = None
     explicit_name: bool = False
+    port_locs: dict[str, SourceLocation] = field(default_factory=dict)
+    """Where each port's name is written (its binding's ``loc`` is where the value is)."""
 
 
 @dataclass

@@ -30,7 +30,7 @@ from .load import LoadedTree, load_tree
 from .nodes import parse_status
 from .registry import NodeRegistry
 from .resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
-from .runner import Runner, RunResult, RunSettings
+from .runner import DEFAULT_TICK_PERIOD, Runner, RunResult, RunSettings
 from .spec import NodeKind, RunConfig, TreeSpec
 
 _HERE = SourceLocation("<test>")
@@ -157,8 +157,15 @@ def run_tree(
     settings: RunSettings | None = None,
     registry: NodeRegistry | None = None,
 ) -> tuple[RunResult, Runner]:
-    """Load (unless given loaded), build with ``mocks`` and run a tree; a virtual clock by default."""
+    """Load (unless given loaded), build with ``mocks`` and run a tree; a virtual clock by default.
+
+    Without ``settings``, the tree's ``run:`` section gives the tick period and maximum
+    duration, as for ``clutterbt run``; no run folder is written.
+    """
     loaded = ref if isinstance(ref, LoadedTree) else load_tree(ref, registry=registry, params=params)
     built = build_tree(loaded, mocks=mocks)
+    if settings is None:
+        config = loaded.resolved.run
+        settings = RunSettings(tick_period=config.tick_period or DEFAULT_TICK_PERIOD, max_duration=config.max_duration, out_dir=None)
     runner = Runner(built, backend=backend, clock=clock or (None if backend is not None else VirtualClock()), settings=settings)
     return runner.run(), runner

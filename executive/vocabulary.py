@@ -80,8 +80,8 @@ KEYWORDS: dict[str, Keyword] = {
     ),
     "retry": Keyword(
         NodeKind.DECORATOR,
-        "Re-runs a failing child; fails after `attempts` failures.",
-        {"attempts": OptionSpec(int, REQUIRED, "failures allowed before failing (>= 1)", _at_least_one)},
+        "Re-runs a failing child; fails when the child has failed `attempts` times.",
+        {"attempts": OptionSpec(int, REQUIRED, "tries the child gets (>= 1): it may fail attempts-1 times and still succeed", _at_least_one)},
         ("child",),
     ),
     "repeat": Keyword(

@@ -49,25 +49,41 @@ class _LocatedLoader(_SafeBase):  # type: ignore[valid-type,misc]
     def __init__(self, stream: str, file: str) -> None:
         super().__init__(stream)
         self.file = file
-        self.duplicates: list[Diagnostic] = []
+        self.problems: list[Diagnostic] = []
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        # A scalar the safe constructor rejects (a timestamp like 2001-13-45) is reported at
+        # its own line, and loading goes on so the other problems are found too.
+        try:
+            return super().construct_object(node, deep)
+        except (ValueError, TypeError, OverflowError) as error:
+            self.recursive_objects.pop(node, None)
+            self.problems.append(Diagnostic(_location(self.file, node.start_mark), f"invalid value {node.value!r}: {error}"))
+            return None
 
     def construct_located_mapping(self, node: yaml.MappingNode) -> LocatedMap:
+        own = sum(1 for key_node, _ in node.value if key_node.tag != "tag:yaml.org,2002:merge")
         self.flatten_mapping(node)
+        merged = len(node.value) - own  # flatten_mapping puts merged pairs first; own keys override them
         result = LocatedMap()
         result.loc = _location(self.file, node.start_mark)
         result.key_locs = {}
         result.value_locs = {}
-        for key_node, value_node in node.value:
+        from_merge: set[Any] = set()
+        for index, (key_node, value_node) in enumerate(node.value):
             key = self.construct_object(key_node, deep=True)
             where = _location(self.file, key_node.start_mark)
             try:
                 hash(key)
             except TypeError:
-                self.duplicates.append(Diagnostic(where, "a mapping key must be a scalar"))
+                self.problems.append(Diagnostic(where, "a mapping key must be a scalar"))
                 continue
-            if key in result:
-                self.duplicates.append(Diagnostic(where, f"duplicate key {key!r} (first at line {result.key_locs[key].line})"))
+            if key in result and key not in from_merge:
+                self.problems.append(Diagnostic(where, f"duplicate key {key!r} (first at line {result.key_locs[key].line})"))
                 continue
+            from_merge.discard(key)
+            if index < merged:
+                from_merge.add(key)
             result[key] = self.construct_object(value_node, deep=True)
             result.key_locs[key] = where
             result.value_locs[key] = _location(self.file, value_node.start_mark)
@@ -109,6 +125,39 @@ def load_located(text: str, file: str) -> Any:
         raise TreeError([Diagnostic(SourceLocation(file), f"YAML error: {error}")]) from None
     finally:
         loader.dispose()
-    if loader.duplicates:
-        raise TreeError(loader.duplicates)
+    if loader.problems:
+        raise TreeError(loader.problems)
+    size = expanded_size(document, MAX_VALUES)
+    if size > MAX_VALUES:
+        raise TreeError([Diagnostic(SourceLocation(file), f"the document expands to more than {MAX_VALUES} values (YAML aliases nested too deep?)")])
     return document
+
+
+MAX_VALUES = 200_000
+"""Most values a tree document may expand to, aliases counted at every use (a guard against alias bombs)."""
+
+
+def expanded_size(value: Any, limit: int) -> int:
+    """How many values ``value`` holds with shared (aliased) parts counted at each use, capped just above ``limit``.
+
+    Computed once per distinct object, so an alias bomb costs time linear in its text.
+    """
+    memo: dict[int, int] = {}
+
+    def size(item: Any) -> int:
+        if not isinstance(item, (dict, list)):
+            return 1
+        known = memo.get(id(item))
+        if known is not None:
+            return known
+        memo[id(item)] = limit + 1  # a cycle (a recursive alias) counts as too big
+        children = item.values() if isinstance(item, dict) else item
+        total = 1
+        for child in children:
+            total += size(child)
+            if total > limit:
+                break
+        memo[id(item)] = min(total, limit + 1)
+        return memo[id(item)]
+
+    return size(value)

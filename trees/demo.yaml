@@ -6,7 +6,7 @@ description: >
   Greets, retries a flaky step until it works, waits under a timeout while a guarded
   step keeps checking a condition, then counts to three.
 params:
-  attempts: {type: int, default: 3, description: "failures the flaky step may have"}
+  attempts: {type: int, default: 3, description: "tries the flaky step gets (it needs 3)"}
   pause: {type: float, default: 0.5, description: "seconds to wait (on the run's clock)"}
   greeting: {type: str, default: "hello from clutterbt"}
 blackboard:

@@ -7,12 +7,13 @@ an option, an unknown name), 130 interrupted. A user's mistake never shows a tra
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 
 from ..errors import ClutterbtError, TreeError
 from ..registry import COMMANDS_GROUP, load_entry_point, plugins
-from ..runner import EXIT_INTERRUPTED, EXIT_USAGE
+from ..runner import EXIT_INTERRUPTED, EXIT_SUCCESS, EXIT_USAGE
 from . import bench, inspect, run
 from .plugin import Command
 
@@ -82,6 +83,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("clutterbt: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader (e.g. `| head`) went away: stop quietly, and keep Python from
+        # complaining again when it flushes stdout at exit.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_SUCCESS
 
 
 if __name__ == "__main__":

@@ -70,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"{result.outcome}: {result.reason}")
     print(f"{result.ticks} ticks, {result.clock_time:.2f} s on the run's clock, {result.wall_time:.2f} s wall")
-    print(f"run folder: {out}  (events.jsonl, summary.json, tree.svg/png/dot/txt)")
+    diagrams = "tree.txt" if args.no_render else "tree.svg/png/dot/txt"
+    print(f"run folder: {out}  (events.jsonl, summary.json, {diagrams})")
     return result.exit_code
 
 

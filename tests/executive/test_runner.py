@@ -1,0 +1,443 @@
+"""The runner: ticking on the run's clock, the run folder (events.jsonl, summary.json, diagrams), and how runs end.
+
+Runs use a :class:`VirtualClock` (0.05 s per tick), except the one test about wall time.
+``Action`` is a long-running node that records its cancel; ``Boom`` raises from ``update``
+or ``setup``, to show what a node error leaves behind.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import signal
+import textwrap
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import py_trees
+import pytest
+from clutterbt.executive import Node, NodeRegistry, Runner, RunResult, RunSettings, VirtualClock, WallClock, build_tree, load_tree
+from clutterbt.executive import runner as runner_module
+from clutterbt.executive.runlog import read_events
+from py_trees.common import Status
+from py_trees.ports import PortInformation
+
+
+class Action(Node, register=False):
+    """Stays RUNNING until halted and records the cancel."""
+
+    INPUT_PORTS = {}
+    OUTPUT_PORTS = {}
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.journal: list[str] = []
+
+    def initialise(self) -> None:
+        self.journal.append("start")
+
+    def update(self) -> Status:
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self.journal[-1:] == ["start"]:
+            self.journal.append("cancel")
+
+
+class Boom(Node, register=False):
+    """Raises on its `after`-th update (or in setup when `in_setup`)."""
+
+    INPUT_PORTS = {
+        "after": PortInformation(int, required=False, default_value=1, description="the update that raises"),
+        "in_setup": PortInformation(bool, required=False, default_value=False, description="raise in setup() instead"),
+    }
+    OUTPUT_PORTS = {}
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.updates = 0
+
+    def setup(self, **kwargs: Any) -> None:
+        super().setup(**kwargs)
+        if self.get_input("in_setup"):
+            raise ConnectionError("no driver")
+
+    def update(self) -> Status:
+        self.updates += 1
+        if self.updates >= self.get_input("after"):
+            raise RuntimeError("the gripper fell off")
+        return Status.RUNNING
+
+
+@pytest.fixture(autouse=True)
+def _clean_blackboard() -> Iterator[None]:
+    py_trees.blackboard.Blackboard.clear()
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+@pytest.fixture
+def registry() -> NodeRegistry:
+    r = NodeRegistry.from_entry_points()
+    r.register(Action)
+    r.register(Boom)
+    return r
+
+
+MakeRunner = Callable[..., Runner]
+
+
+@pytest.fixture
+def make_runner(tmp_path: Path, registry: NodeRegistry) -> MakeRunner:
+    """A runner of YAML text on a virtual clock, writing its run folder to ``tmp_path/run``."""
+
+    def _make(text: str, *, params: dict[str, Any] | None = None, **settings: Any) -> Runner:
+        path = tmp_path / "tree.yaml"
+        path.write_text(textwrap.dedent(text), encoding="utf-8")
+        built = build_tree(load_tree(path, registry=registry, params=params))
+        settings.setdefault("out_dir", tmp_path / "run")
+        settings.setdefault("render", False)  # diagrams cost a graphviz call each; the tests about them ask for them
+        return Runner(built, clock=VirtualClock(), settings=RunSettings(**settings))
+
+    return _make
+
+
+def events_of(result: RunResult) -> list[dict[str, Any]]:
+    assert result.out_dir is not None
+    return read_events(result.out_dir / "events.jsonl")
+
+
+def summary_of(result: RunResult) -> dict[str, Any]:
+    assert result.out_dir is not None
+    summary: dict[str, Any] = json.loads((result.out_dir / "summary.json").read_text(encoding="utf-8"))
+    return summary
+
+
+COUNTER = """
+    tree: counter
+    params:
+      target: {type: int, default: 2}
+      greeting: hi
+    blackboard:
+      n: 0
+    root:
+      sequence:
+        name: Main
+        memory: true
+        children:
+          - Log: {name: Hello, message: $greeting}
+          - repeat:
+              name: Count
+              count: $target
+              child:
+                Increment: {name: Step, value: "{n}", result: "{n}"}
+          - Set: {name: Remember, value: {done: true}, output: "{result}"}
+          - Check: {name: Counted, value: "{n}", expected: $target}
+"""
+
+
+# -- events.jsonl -------------------------------------------------------------------------------
+
+
+def test_the_first_event_describes_the_tree_in_tick_order(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER).run()
+    first = events_of(result)[0]
+    assert first["event"] == "tree"
+    assert first["name"] == "counter"
+    assert [(n["path"], n["kind"], n["type"], n["parent"]) for n in first["nodes"]] == [
+        ("/Main", "composite", "sequence", None),
+        ("/Main/Hello", "leaf", "Log", "/Main"),
+        ("/Main/Count", "decorator", "repeat", "/Main"),
+        ("/Main/Count/Step", "leaf", "Increment", "/Main/Count"),
+        ("/Main/Remember", "leaf", "Set", "/Main"),
+        ("/Main/Counted", "leaf", "Check", "/Main"),
+    ]
+    assert first["mocked"] == []
+
+
+def test_status_events_record_each_change_with_tick_old_and_new(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER).run()
+    status = [e for e in events_of(result) if e["event"] == "status"]
+    by_node: dict[str, list[tuple[int, str, str]]] = {}
+    for event in status:
+        by_node.setdefault(event["node"], []).append((event["tick"], event["old"], event["new"]))
+    assert by_node["/Main"] == [(1, "INVALID", "RUNNING"), (2, "RUNNING", "SUCCESS")]
+    assert by_node["/Main/Count"] == [(1, "INVALID", "RUNNING"), (2, "RUNNING", "SUCCESS")]
+    assert by_node["/Main/Hello"] == [(1, "INVALID", "SUCCESS")]
+    for changes in by_node.values():
+        olds = [old for _, old, _ in changes]
+        news = ["INVALID", *[new for _, _, new in changes][:-1]]
+        assert olds == news, "each change starts where the previous one ended"
+        assert all(old != new for _, old, new in changes)
+    assert all("feedback" in e for e in status)
+
+
+def test_write_events_record_blackboard_writes(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER).run()
+    writes = [(e["tick"], e["node"], e["port"], e["key"], e["value"]) for e in events_of(result) if e["event"] == "write"]
+    assert writes == [
+        (1, "/Main/Count/Step", "result", "/n", 1),
+        (2, "/Main/Count/Step", "result", "/n", 2),
+        (2, "/Main/Remember", "output", "/result", {"done": True}),
+    ]
+
+
+def test_the_log_starts_with_tree_and_start_ends_with_end_and_is_stamped_by_the_run_clock(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER).run()
+    events = events_of(result)
+    assert [e["event"] for e in events[:2]] == ["tree", "start"]
+    end = events[-1]
+    assert end["event"] == "end"
+    assert (end["outcome"], end["ticks"]) == ("SUCCESS", 2)
+    assert [e["event"] for e in events].count("end") == 1
+    assert {"event": "log", "node": "/Main/Hello", "level": "info", "message": "hi"}.items() <= events[2].items()
+    ticks = [e["tick"] for e in events]
+    stamps = [e["t"] for e in events]
+    assert ticks == sorted(ticks)
+    assert stamps == sorted(stamps)
+    assert all(e["t"] == pytest.approx((e["tick"] - 1) * 0.05) for e in events if e["event"] == "status")
+
+
+# -- summary.json and diagrams ---------------------------------------------------------------------
+
+
+def test_summary_json_reports_how_the_run_went(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER, params={"target": 3}).run()
+    summary = summary_of(result)
+    assert summary["tree"] == "counter"
+    assert summary["outcome"] == "SUCCESS"
+    assert summary["exit_code"] == 0
+    assert summary["reason"] == "/Main/Counted: 3 == 3 is True"
+    assert summary["ticks"] == 3
+    assert summary["clock_time_s"] == pytest.approx(0.1)
+    assert 0 <= summary["wall_time_s"] < 10
+    assert summary["tick_period_s"] == 0.05
+    assert summary["actions_by_type"] == {"Check": 1, "Increment": 3, "Log": 1, "Set": 1}
+    assert summary["params"] == {"target": 3, "greeting": "hi"}
+    assert summary["backend"] == {"name": None, "clock": "VirtualClock"}
+    assert summary["mocked"] == []
+    assert summary["events"]["tree"] == summary["events"]["end"] == 1
+    assert summary["events"]["write"] == 4
+
+
+def test_tree_txt_and_tree_dot_show_the_final_statuses(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER, render=True).run()
+    assert result.out_dir is not None
+    text = (result.out_dir / "tree.txt").read_text(encoding="utf-8")
+    assert text.splitlines()[0] == "[✔] Main (sequence)"
+    assert "    [✔] Hello (Log) -- hi" in text
+    assert "        [✔] Step (Increment) -- -> 2" in text
+    dot = (result.out_dir / "tree.dot").read_text(encoding="utf-8")
+    assert dot.startswith('digraph "counter" {')
+    assert dot.count("->") == 5, "one edge per parent-child pair"
+    assert dot.count('fillcolor="#9be59b"') == 6, "every node drawn green: it succeeded"
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz 'dot' is not installed")
+def test_tree_svg_and_png_are_rendered_when_graphviz_is_installed(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER, render=True).run()
+    assert result.out_dir is not None
+    assert (result.out_dir / "tree.svg").read_text(encoding="utf-8").lstrip().startswith("<?xml")
+    assert (result.out_dir / "tree.png").read_bytes().startswith(b"\x89PNG")
+    assert summary_of(result)["warnings"] == []
+
+
+def test_without_graphviz_the_run_writes_tree_dot_and_says_so(make_runner: MakeRunner, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(runner_module, "dot_available", lambda: False)
+    result = make_runner(COUNTER, render=True).run()
+    assert result.out_dir is not None
+    assert (result.out_dir / "tree.dot").is_file()
+    assert not (result.out_dir / "tree.svg").exists()
+    assert summary_of(result)["warnings"] == ["graphviz 'dot' not installed: wrote tree.dot only"]
+
+
+def test_render_false_skips_the_diagrams_but_not_the_log_and_summary(make_runner: MakeRunner) -> None:
+    result = make_runner(COUNTER, render=False).run()
+    assert result.out_dir is not None
+    assert sorted(p.name for p in result.out_dir.iterdir()) == ["events.jsonl", "summary.json", "tree.txt"]
+
+
+def test_without_an_out_dir_nothing_is_written(make_runner: MakeRunner, tmp_path: Path) -> None:
+    result = make_runner(COUNTER, out_dir=None).run()
+    assert result.outcome == "SUCCESS"
+    assert result.out_dir is None
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tree.yaml"]
+
+
+# -- clocks ---------------------------------------------------------------------------------------
+
+
+WAIT = """
+    tree: wait
+    root:
+      Wait: {name: Pause, duration: 0.3}
+"""
+
+
+def test_a_virtual_clock_jumps_between_ticks(make_runner: MakeRunner) -> None:
+    result = make_runner(WAIT, out_dir=None, tick_period=0.1).run()
+    assert (result.outcome, result.ticks) == ("SUCCESS", 4)
+    assert result.clock_time == pytest.approx(0.3)
+    assert result.wall_time < 0.25
+
+
+def test_a_wall_clock_lets_real_time_pass_between_ticks(tmp_path: Path, registry: NodeRegistry) -> None:
+    path = tmp_path / "wait.yaml"
+    path.write_text(textwrap.dedent(WAIT), encoding="utf-8")
+    runner = Runner(build_tree(load_tree(path, registry=registry)), clock=WallClock(), settings=RunSettings(tick_period=0.05))
+    result = runner.run()
+    assert result.outcome == "SUCCESS"
+    assert result.wall_time >= 0.3
+    assert result.clock_time >= 0.3
+
+
+# -- how runs end ---------------------------------------------------------------------------------
+
+
+LONG = """
+    tree: long
+    root:
+      sequence:
+        name: Main
+        memory: true
+        children:
+          - Success: {name: Ready}
+          - Action: {name: Work}
+"""
+
+
+@pytest.mark.parametrize(("outcome", "code"), [("SUCCESS", 0), ("FAILURE", 1), ("TIMEOUT", 1), ("ERROR", 1), ("INTERRUPTED", 130)])
+def test_exit_codes_by_outcome(outcome: str, code: int) -> None:
+    assert RunResult(outcome, "", 0, 0.0, 0.0, None).exit_code == code
+
+
+def test_a_failing_tree_ends_in_failure_naming_the_deepest_failing_node(make_runner: MakeRunner) -> None:
+    result = make_runner(
+        """
+        tree: fails
+        root:
+          sequence:
+            name: Main
+            memory: true
+            children:
+              - Check: {name: IsBig, value: 1, expected: 2, op: ">"}
+        """,
+        out_dir=None,
+    ).run()
+    assert (result.outcome, result.exit_code) == ("FAILURE", 1)
+    assert result.reason == "/Main/IsBig: 1 > 2 is False"
+
+
+def test_the_maximum_duration_ends_the_run_in_timeout_and_halts_running_nodes(make_runner: MakeRunner) -> None:
+    runner = make_runner(LONG, max_duration=1.0)
+    result = runner.run()
+    assert (result.outcome, result.exit_code) == ("TIMEOUT", 1)
+    assert result.reason == "maximum duration of 1 s reached"
+    assert result.ticks == 21
+    assert result.clock_time == pytest.approx(1.0)
+    work = runner.built.node("/Main/Work")
+    assert isinstance(work, Action)
+    assert work.journal == ["start", "cancel"]
+    assert set(result.statuses.values()) == {"INVALID"}
+    events = events_of(result)
+    halts = [e for e in events if e["event"] == "halt"]
+    assert [(h["tick"], h["reason"]) for h in halts] == [(21, "maximum duration of 1 s reached")]
+    assert summary_of(result)["outcome"] == "TIMEOUT"
+    assert summary_of(result)["exit_code"] == 1
+
+
+def test_request_stop_ends_the_run_interrupted_with_log_and_summary_written(make_runner: MakeRunner) -> None:
+    runner = make_runner(LONG)
+    runner.on_tick = lambda tick, _statuses: runner.request_stop("interrupted by SIGINT") if tick == 4 else None
+    result = runner.run()
+    assert (result.outcome, result.exit_code, result.ticks) == ("INTERRUPTED", 130, 4)
+    assert result.reason == "interrupted by SIGINT"
+    work = runner.built.node("/Main/Work")
+    assert isinstance(work, Action)
+    assert work.journal == ["start", "cancel"]
+    events = events_of(result)
+    assert [e["event"] for e in events[-5:]] == ["halt", "status", "status", "status", "end"]
+    assert events[-1]["outcome"] == "INTERRUPTED"
+    summary = summary_of(result)
+    assert (summary["outcome"], summary["exit_code"], summary["ticks"]) == ("INTERRUPTED", 130, 4)
+
+
+def test_sigint_during_a_run_interrupts_it_and_the_previous_handler_comes_back(make_runner: MakeRunner) -> None:
+    before = signal.getsignal(signal.SIGINT)
+    runner = make_runner(LONG)
+    runner.on_tick = lambda tick, _statuses: signal.raise_signal(signal.SIGINT) if tick == 3 else None
+    result = runner.run()
+    assert result.outcome == "INTERRUPTED"
+    assert result.reason == "interrupted by SIGINT"
+    assert result.ticks in (3, 4), "halted at the end of the tick the signal arrived in"
+    assert summary_of(result)["outcome"] == "INTERRUPTED"
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_node_raising_ends_the_run_in_error_naming_the_node_and_halts_the_rest(make_runner: MakeRunner) -> None:
+    runner = make_runner("""
+        tree: broken
+        root:
+          parallel:
+            name: Both
+            children:
+              - Action: {name: Work}
+              - sequence:
+                  name: Arm
+                  memory: true
+                  children:
+                    - Boom: {name: Gripper, after: 3}
+    """)
+    result = runner.run()
+    assert (result.outcome, result.exit_code, result.ticks) == ("ERROR", 1, 3)
+    assert result.reason == "/Both/Arm/Gripper raised RuntimeError: the gripper fell off"
+    work = runner.built.node("/Both/Work")
+    assert isinstance(work, Action)
+    assert work.journal == ["start", "cancel"], "nodes still running when another raised are halted"
+    events = events_of(result)
+    errors = [e for e in events if e["event"] == "error"]
+    assert len(errors) == 1
+    assert errors[0]["message"] == result.reason
+    assert (events[-1]["event"], events[-1]["outcome"]) == ("end", "ERROR")
+    summary = summary_of(result)
+    assert (summary["outcome"], summary["reason"], summary["exit_code"]) == ("ERROR", result.reason, 1)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="defect: the error event's traceback is format_exc(limit=8) cut to 300 characters by summarise(): it shows only the runner's "
+    "outermost frames, never the node's frame or the exception line",
+)
+def test_the_error_event_traceback_reaches_the_raising_node(make_runner: MakeRunner) -> None:
+    result = make_runner("""
+        tree: broken
+        root:
+          Boom: {name: Gripper}
+    """).run()
+    (error,) = [e for e in events_of(result) if e["event"] == "error"]
+    assert "in update" in error["traceback"]
+    assert "RuntimeError: the gripper fell off" in error["traceback"]
+
+
+def test_a_node_raising_in_setup_ends_the_run_in_error_before_the_first_tick(make_runner: MakeRunner) -> None:
+    result = make_runner("""
+        tree: broken
+        root:
+          sequence:
+            name: Main
+            memory: true
+            children:
+              - Boom: {name: Driver, in_setup: true}
+    """).run()
+    assert (result.outcome, result.ticks) == ("ERROR", 0)
+    assert result.reason == "/Main/Driver raised ConnectionError: no driver"
+    assert summary_of(result)["outcome"] == "ERROR"
+    assert events_of(result)[-1]["event"] == "end"
+
+
+def test_run_result_statuses_and_actions_match_the_summary(make_runner: MakeRunner) -> None:
+    runner = make_runner(COUNTER)
+    result = runner.run()
+    assert result.statuses == runner.statuses()
+    assert result.actions == summary_of(result)["actions_by_type"]
