@@ -60,7 +60,7 @@ def run_tree(
 
     Raises:
         TreeError: for an invalid tree or parameter; UsageError/RegistryError for a bad
-            backend, option or mock.
+            backend, option or mock, or a root subtree file run without its required inputs.
     """
     loaded = tree if isinstance(tree, LoadedTree) else load_tree(tree, registry=registry, params=params, set_text=set_text)
     config = loaded.resolved.run

@@ -457,7 +457,7 @@ class _Parser:
                 self.error(body.value_locs["namespace"], "'namespace' must be words separated by '/', without a leading '/'")
             else:
                 node.namespace = namespace
-        for section, target_dict in (("ports", node.ports), ("params", node.subtree_params)):
+        for section, target_dict, key_locs in (("ports", node.ports, node.port_locs), ("params", node.subtree_params, node.subtree_param_locs)):
             raw_section = body.get(section)
             if raw_section is None:
                 continue
@@ -468,6 +468,7 @@ class _Parser:
                 binding = self.parse_binding(raw, raw_section.value_locs[name])
                 if binding is not None:
                     target_dict[str(name)] = binding
+                    key_locs[str(name)] = raw_section.key_locs[name]
         return node
 
 

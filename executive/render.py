@@ -30,7 +30,8 @@ class RenderError(ClutterbtError):
 
 
 def _quote(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    """A dot string literal; a newline in ``text`` becomes dot's centred line break."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
 
 def to_dot(shape: Sequence[ShapeNode], statuses: Mapping[str, str] | None = None, title: str = "tree") -> str:
@@ -52,7 +53,7 @@ def to_dot(shape: Sequence[ShapeNode], statuses: Mapping[str, str] | None = None
             shape_name, prefix = "box", ""
         label = f"{prefix}{node.name}"
         if node.type not in (node.name, "subtree") and node.kind != "composite":
-            label += f"\\n{node.type}"
+            label += f"\n{node.type}"
         style = "filled,rounded" if node.kind in ("leaf", "mock") else "filled"
         fill = STATUS_FILL.get(statuses.get(node.path, "INVALID"), "#ffffff") if statuses is not None else "#ffffff"
         if node.kind == "mock":

@@ -1,9 +1,10 @@
 """Statuses at any tick, from ``events.jsonl`` alone.
 
-A run logs its tree's structure first and then every status change with its tick;
-replaying applies the changes up to a tick. Halting after the last tick (an interrupt,
-a timeout) is logged at that tick too, so the final replayed statuses are the live
-final statuses.
+A run logs its tree's structure first and then every change of a node's status or
+feedback message with its tick; replaying applies the changes up to a tick. A halt (an
+interrupt, a timeout, a node error) is logged as one more step after the last tick, so
+the last tick still shows what was running and the final step equals the live final
+statuses.
 """
 
 from __future__ import annotations

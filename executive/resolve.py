@@ -156,7 +156,10 @@ class _Resolver:
         values: dict[str, Any] = {}
         for name, binding in spec.subtree_params.items():
             if name not in tree.params:
-                self.error(binding.loc, f"subtree '{tree.name}' has no parameter '{name}'{suggest(name, list(tree.params))}")
+                self.error(
+                    spec.subtree_param_locs.get(name, binding.loc),
+                    f"subtree '{tree.name}' has no parameter '{name}'{suggest(name, list(tree.params))}",
+                )
                 continue
             ok, value = self.param_value(binding, scope, f"parameter '{name}' of subtree '{tree.name}'")
             if ok:
@@ -175,7 +178,10 @@ class _Resolver:
         for name, binding in spec.ports.items():
             if name not in tree.ports:
                 ports = ", ".join(tree.ports) or "none"
-                self.error(binding.loc, f"subtree '{tree.name}' has no port '{name}'{suggest(name, list(tree.ports))}; its ports: {ports}")
+                self.error(
+                    spec.port_locs.get(name, binding.loc),
+                    f"subtree '{tree.name}' has no port '{name}'{suggest(name, list(tree.ports))}; its ports: {ports}",
+                )
         for name, port in tree.ports.items():
             bound = spec.ports.get(name)
             if bound is None:
@@ -267,7 +273,8 @@ def resolve(
         for name, raw in items.items():
             if name not in settable:
                 names = list(settable)
-                known = f"; its parameters are {', '.join(names)}" if names else "; it declares no parameters"
+                what = "parameters and input ports" if len(settable) > len(spec.params) else "parameters"
+                known = f"; its {what} are {', '.join(names)}" if names else "; it declares no parameters"
                 resolver.error(where, f"{source}: tree '{spec.name}' has no parameter '{name}'{suggest(name, names)}{known}")
                 continue
             data_type, declared_at = settable[name]

@@ -2,7 +2,8 @@
 
 Each line has ``event`` (its kind), ``tick`` and ``t`` (the run's clock, seconds) and the
 kind's own fields. Kinds written by the runner: ``tree`` (the structure, first line),
-``start``, ``status`` (a node's status changed: ``node``, ``old``, ``new``, ``feedback``),
+``start``, ``status`` (a node's status or feedback message changed: ``node``, ``old``,
+``new``, ``feedback``),
 ``write`` (a blackboard write), ``log``, ``error``, ``halt`` and ``end``. Backends add
 ``command``, ``result`` and ``fault``. Large values are summarised (:func:`summarise`).
 """

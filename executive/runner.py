@@ -167,24 +167,22 @@ class Runner:
         return self.built.root.status
 
     def _record(self, ticked: list[py_trees.behaviour.Behaviour]) -> None:
-        """Log every node whose status or feedback changed, or that ran again to the same status.
+        """Log every node whose status or feedback message changed; count the leaves (re-)entered.
 
-        A node ticked while not RUNNING was (re-)entered: that is one action of its type, and
-        it is logged even when it ends with the status it had (a repeated child succeeding
-        again), so a replay sees every run of it.
+        A leaf ticked while not RUNNING was (re-)entered: one action of its type. A node that
+        runs again to the same status and message is not logged again (a memory-less
+        condition would otherwise write a line per tick); the statuses and messages a replay
+        shows are still exact.
         """
         last, last_feedback, leaf, index = self._last, self._last_feedback, self._leaf, self._index
-        entered: set[int] = set()
         for behaviour in ticked:
             i = index.get(id(behaviour))
-            if i is not None and last[i] is not Status.RUNNING:
-                entered.add(i)
-                if leaf[i]:
-                    node_type = self.built.types[self._paths[i]]
-                    self.actions[node_type] = self.actions.get(node_type, 0) + 1
+            if i is not None and leaf[i] and last[i] is not Status.RUNNING:
+                node_type = self.built.types[self._paths[i]]
+                self.actions[node_type] = self.actions.get(node_type, 0) + 1
         for i, behaviour in enumerate(self._behaviours):
             status, feedback = behaviour.status, behaviour.feedback_message
-            if status is not last[i] or feedback != last_feedback[i] or (entered and i in entered):
+            if status is not last[i] or feedback != last_feedback[i]:
                 self.log.emit("status", node=self._paths[i], old=last[i].name, new=status.name, feedback=feedback)
                 last[i], last_feedback[i] = status, feedback
         if self.on_tick is not None:

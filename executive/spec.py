@@ -108,6 +108,8 @@ class NodeSpec:
     explicit_name: bool = False
     port_locs: dict[str, SourceLocation] = field(default_factory=dict)
     """Where each port's name is written (its binding's ``loc`` is where the value is)."""
+    subtree_param_locs: dict[str, SourceLocation] = field(default_factory=dict)
+    """Where each subtree parameter's name is written."""
 
 
 @dataclass

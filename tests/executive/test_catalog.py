@@ -50,6 +50,7 @@ def test_port_rows_say_direction_type_requirement_and_default(registry: NodeRegi
     }
     assert (rows["by"]["required"], rows["by"]["default"]) == ("no", "1")
     assert rows["result"]["direction"] == "out"
+    assert rows["result"]["required"] == "no", "an output port is never required: a node writes it, nobody gives it"
     assert port_rows(registry.get("Success")) == []
 
 
@@ -70,3 +71,12 @@ def test_the_text_catalog_lists_each_type_with_its_ports(registry: NodeRegistry)
     listing = text(registry)
     assert "Wait  — Stays RUNNING for `duration` seconds of the run's clock (sim time in simulation), then succeeds." in listing
     assert "    in  level: str = 'info'  info | warning | error" in listing
+    assert "    out result: int  value + by\n" in listing, "output ports are not marked (required)"
+    assert "    out output: any  where the value goes\n" in listing
+    assert not [line for line in listing.splitlines() if line.startswith("    out ") and "(required)" in line]
+
+
+def test_retry_says_attempts_counts_tries_not_failures(registry: NodeRegistry) -> None:
+    assert KEYWORDS["retry"].options["attempts"].description == "tries the child gets (>= 1): it may fail attempts-1 times and still succeed"
+    row = "| `retry` | decorator | `attempts` (int, required); `child` | Re-runs a failing child; fails when the child has failed `attempts` times. |"
+    assert row in markdown(registry)

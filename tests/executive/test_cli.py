@@ -100,6 +100,7 @@ def test_run_of_a_failing_tree_file_exits_1(tmp_path: Path) -> None:
     assert done.returncode == 1
     assert "FAILURE: /Main/Enough: 2 >= 3 is False" in done.stdout
     assert not (tmp_path / "out" / "tree.dot").exists(), "--no-render"
+    assert "run folder: out  (events.jsonl, summary.json, tree.txt)" in done.stdout.splitlines(), "it names only the files written"
     assert summary(tmp_path / "out")["outcome"] == "FAILURE"
 
 
@@ -110,6 +111,11 @@ def test_run_past_max_duration_times_out_with_exit_1(tmp_path: Path) -> None:
     assert "TIMEOUT: maximum duration of 2 s reached" in done.stdout
     assert "halting: maximum duration of 2 s reached" in done.stderr
     assert summary(tmp_path / "out")["ticks"] == 5
+    assert "run folder: out  (events.jsonl, summary.json, tree.svg/png/dot/txt)" in done.stdout.splitlines()
+    assert (tmp_path / "out" / "tree.txt").read_text(encoding="utf-8").splitlines() == [
+        "halted after tick 5 (maximum duration of 2 s reached); statuses as they were then:",
+        "[*] Spin (Running)",
+    ]
 
 
 def test_run_of_an_invalid_tree_exits_2_with_located_messages_and_no_traceback(tmp_path: Path) -> None:
@@ -132,7 +138,7 @@ def test_run_of_an_invalid_tree_exits_2_with_located_messages_and_no_traceback(t
     matches = [LOCATED.match(line) for line in lines]
     assert all(matches), f"every line is FILE:LINE:COL: message, got {lines}"
     found = [(m["file"], int(m["line"]), int(m["col"])) for m in matches if m]
-    assert found == [("broken.yaml", 7, 9), ("broken.yaml", 8, 9), ("broken.yaml", 8, 23)]
+    assert found == [("broken.yaml", 7, 9), ("broken.yaml", 8, 9), ("broken.yaml", 8, 15)], "an unknown port is located at its name"
     assert "unknown node type 'Wiat' (did you mean 'Wait'?)" in lines[0]
     assert "unknown port 'mesage' of Log (did you mean 'message'?)" in lines[2]
     assert not (tmp_path / "runs").exists(), "nothing runs, nothing is written"
@@ -196,6 +202,47 @@ def test_run_with_a_bad_mock_exits_2(tmp_path: Path, rule: str, message: str) ->
     done = clutterbt("run", "demo", "--clock", "virtual", "--mock", rule, cwd=tmp_path)
     assert_usage_error(done)
     assert message in done.stderr
+
+
+ALONE = """\
+    tree: alone
+    ports:
+      pause: {direction: in, type: float, description: how long to wait}
+    root:
+      Wait: {name: Pause, duration: "{pause}"}
+    """
+
+
+def test_validate_accepts_a_subtree_file_whose_input_ports_a_parent_gives(tmp_path: Path) -> None:
+    write(tmp_path / "alone.yaml", ALONE)
+    done = clutterbt("validate", "alone.yaml", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "alone.yaml: ok (1 nodes, 0 subtrees, 0 parameters)"
+
+
+def test_run_of_a_subtree_file_without_its_required_input_ports_exits_2_naming_them(tmp_path: Path) -> None:
+    write(tmp_path / "alone.yaml", ALONE)
+    done = clutterbt("run", "alone.yaml", "--clock", "virtual", cwd=tmp_path)
+    assert_usage_error(done)
+    assert done.stderr.strip() == (
+        "clutterbt: error: tree 'alone' takes input ports a parent tree normally gives; to run it alone give --set pause=<float>"
+    )
+    assert not (tmp_path / "runs").exists(), "nothing runs, nothing is written"
+
+
+def test_run_of_a_subtree_file_takes_its_input_ports_from_set(tmp_path: Path) -> None:
+    write(tmp_path / "alone.yaml", ALONE)
+    done = clutterbt("run", "alone.yaml", "--clock", "virtual", "--set", "pause=1e-1", "--out", "out", "--no-render", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "SUCCESS: /Pause: waited 0.1 s" in done.stdout
+    assert summary(tmp_path / "out")["ticks"] == 3
+
+
+def test_a_set_input_port_value_of_the_wrong_type_is_reported_at_the_port(tmp_path: Path) -> None:
+    write(tmp_path / "alone.yaml", ALONE)
+    done = clutterbt("run", "alone.yaml", "--clock", "virtual", "--set", "pause=soon", cwd=tmp_path)
+    assert_usage_error(done)
+    assert done.stderr.strip() == "alone.yaml:3:3: --set pause must be float, got str 'soon' (declared here)"
 
 
 LONG_ON_THE_WALL_CLOCK = """
@@ -291,6 +338,21 @@ def test_nodes_markdown_prints_the_catalog_and_writes_it_with_o(tmp_path: Path) 
     assert written.returncode == 0, written.stderr
     assert written.stdout.startswith("wrote docs/nodes.md (")
     assert (tmp_path / "docs" / "nodes.md").read_text(encoding="utf-8") == printed.stdout
+
+
+@pytest.mark.parametrize("args", [("nodes",), ("replay", "spin")], ids=["nodes", "replay"])
+def test_output_into_a_closed_pipe_ends_quietly(tmp_path: Path, args: tuple[str, ...]) -> None:
+    write(tmp_path / "spin.yaml", "tree: spin\nroot:\n  Running: {name: Spin}\n")
+    made = clutterbt("run", "spin.yaml", "--clock", "virtual", "--max-duration", "200", "--out", "spin", "--no-render", "--quiet", cwd=tmp_path)
+    assert made.returncode == 1, made.stderr
+    process = subprocess.Popen(
+        [sys.executable, "-m", "clutterbt.executive.cli.main", *args], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert process.stdout is not None
+    process.stdout.close()  # as `| head` does once it has what it wants (replay prints some 100 kB here)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 0
+    assert stderr == "", "no BrokenPipeError traceback"
 
 
 def test_backends_lists_the_installed_backends(tmp_path: Path) -> None:

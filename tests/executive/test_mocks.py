@@ -80,7 +80,7 @@ def test_parse_reads_path_glob_statuses_and_delay(text: str, pattern: str, statu
         ("/Main/Grasp=DONE", "unknown status 'DONE': use SUCCESS, FAILURE or RUNNING"),
         ("/Main/Grasp=SUCCESS,,FAILURE", "unknown status ''"),
         ("/Main/Grasp=SUCCESS@soon", "could not convert"),
-        ("/Main/Grasp=SUCCESS@-1", "the delay must be >= 0 seconds"),
+        ("/Main/Grasp=SUCCESS@-1", "the delay must be a number of seconds >= 0"),
     ],
 )
 def test_parse_rejects_malformed_rules_with_a_usage_error_quoting_the_rule(text: str, message: str) -> None:
@@ -90,10 +90,11 @@ def test_parse_rejects_malformed_rules_with_a_usage_error_quoting_the_rule(text:
     assert message in str(raised.value)
 
 
-@pytest.mark.xfail(strict=True, reason="defect: MockRule.parse checks `delay < 0`, which NaN passes, so '@nan' is accepted as a delay")
-def test_parse_rejects_a_delay_that_is_not_a_number() -> None:
-    with pytest.raises(UsageError, match="delay"):
-        MockRule.parse("/Main/Grasp=SUCCESS@nan")
+@pytest.mark.parametrize("delay", ["nan", "NaN", "inf"])
+def test_parse_rejects_a_delay_that_is_not_a_finite_number(delay: str) -> None:
+    with pytest.raises(UsageError) as raised:
+        MockRule.parse(f"/Main/Grasp=SUCCESS@{delay}")
+    assert str(raised.value) == f"--mock '/Main/Grasp=SUCCESS@{delay}': the delay must be a number of seconds >= 0"
 
 
 def test_a_rule_matches_paths_as_a_case_sensitive_glob() -> None:
@@ -130,11 +131,6 @@ def test_replacing_a_composite_replaces_its_whole_subtree(pick: LoadedTree) -> N
     assert (result.outcome, result.ticks) == ("SUCCESS", 1), "the 10 s of waiting are gone with the subtree"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason='defect: a rule shadowed by an earlier one is reported as "matches no node" (a UsageError) although it matches '
-    "/Main/Move, contrary to build_tree's contract (raise only when a rule matches no node)",
-)
 def test_the_first_matching_rule_wins(pick: LoadedTree) -> None:
     built = build_tree(pick, mocks=[MockRule.parse("/Main/Move=FAILURE"), MockRule.parse("/Main/Move*=SUCCESS")])
     assert built.mocked == ["/Main/Move"]
@@ -142,6 +138,12 @@ def test_the_first_matching_rule_wins(pick: LoadedTree) -> None:
     move.setup(clock=VirtualClock())
     move.tick_once()
     assert move.status is Status.FAILURE
+
+
+def test_a_rule_for_a_node_inside_a_mocked_subtree_is_shadowed_not_an_error(pick: LoadedTree) -> None:
+    built = build_tree(pick, mocks=[MockRule.parse("/Main/Move=SUCCESS"), MockRule.parse("/Main/Move/Lift=FAILURE")])
+    assert built.mocked == ["/Main/Move"], "the parent's mock replaces the whole subtree, Lift with it"
+    assert "/Main/Move/Lift" not in [path for path, _ in built.nodes]
 
 
 def test_a_pattern_that_matches_nothing_is_a_usage_error_listing_the_paths(pick: LoadedTree) -> None:

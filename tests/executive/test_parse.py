@@ -66,9 +66,14 @@ def test_run_times_must_be_positive_numbers(trees: TreeFiles, value: str) -> Non
     ]
 
 
-@pytest.mark.xfail(strict=True, reason="defect: tick_period/max_duration .nan passes the '> 0' check (NaN <= 0 is False)")
 def test_run_times_must_not_be_nan(trees: TreeFiles) -> None:
     assert errors(trees, "tree: t\nrun:\n  tick_period: .nan\nroot: Success\n") == ["main.yaml:3:16: 'tick_period' must be a number of seconds > 0"]
+
+
+@pytest.mark.parametrize(("key", "value"), [("max_duration", ".nan"), ("max_duration", ".inf"), ("tick_period", ".inf")])
+def test_run_times_must_be_finite(trees: TreeFiles, key: str, value: str) -> None:
+    col = len(f"  {key}: ") + 1
+    assert errors(trees, f"tree: t\nrun:\n  {key}: {value}\nroot: Success\n") == [f"main.yaml:3:{col}: '{key}' must be a number of seconds > 0"]
 
 
 def test_an_unknown_run_setting_is_an_error_with_a_suggestion(trees: TreeFiles) -> None:
@@ -99,12 +104,20 @@ def test_an_unreadable_file_is_an_error_naming_it(trees: TreeFiles) -> None:
     assert str(diagnostic).startswith("main.yaml:1:1: cannot read tree file")
 
 
-@pytest.mark.xfail(strict=True, reason="defect: aliases are expanded without a limit (plain()), so a few hundred bytes of YAML become 10^n values")
-def test_an_alias_bomb_is_rejected_rather_than_expanded(trees: TreeFiles) -> None:
+def alias_bomb(levels: int) -> str:
+    """A tree whose blackboard nests ``levels`` lists of ten aliases: about 10**levels values."""
     lines = ["tree: t", "blackboard:", "  a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
-    lines += [f"  a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 5)]
-    (message,) = errors(trees, "\n".join([*lines, "root: Success", ""]))
-    assert message.startswith("main.yaml:")
+    lines += [f"  a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, levels)]
+    return "\n".join([*lines, "root: Success", ""])
+
+
+@pytest.mark.parametrize("levels", [6, 9])
+def test_an_alias_bomb_is_rejected_rather_than_expanded(trees: TreeFiles, levels: int) -> None:
+    assert errors(trees, alias_bomb(levels)) == ["main.yaml:1:1: the document expands to more than 200000 values (YAML aliases nested too deep?)"]
+
+
+def test_aliases_expanding_to_fewer_than_200000_values_are_accepted(trees: TreeFiles) -> None:
+    assert errors(trees, alias_bomb(5)) == [], "about 124000 values: under the limit"
 
 
 def test_parsing_goes_on_after_an_error_and_reports_every_one(trees: TreeFiles) -> None:
@@ -119,7 +132,7 @@ def test_parsing_goes_on_after_an_error_and_reports_every_one(trees: TreeFiles) 
     assert errors(trees, text) == [
         "main.yaml:2:1: unknown section 'rn' (did you mean 'run'?); sections are tree, description, params, ports, blackboard, run, root",
         "main.yaml:4:17: unknown type 'number' of parameter 'speed'; types are str, int, float, bool, list, dict, any, list[T], dict[K, V]",
-        "main.yaml:6:53: a node's 'name' must be non-empty text without '/'",
+        "main.yaml:6:53: a node's 'name' must be non-empty text without '/' or '#' (they are reserved for paths)",
     ]
 
 
@@ -387,7 +400,7 @@ def test_an_unknown_field_of_a_subtree_include_is_an_error(trees: TreeFiles) -> 
 def test_an_error_in_an_included_file_names_that_file(trees: TreeFiles) -> None:
     trees.write("sub/c.yaml", "tree: c\nroot:\n  Wait: {name: ''}\n")
     assert errors(trees, "tree: t\nroot:\n  subtree: sub/c.yaml\n") == [
-        "sub/c.yaml:3:16: a node's 'name' must be non-empty text without '/'",
+        "sub/c.yaml:3:16: a node's 'name' must be non-empty text without '/' or '#' (they are reserved for paths)",
     ]
 
 

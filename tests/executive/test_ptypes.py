@@ -149,9 +149,15 @@ def test_parse_text_does_not_construct_python_objects() -> None:
         parse_text("!!python/object/apply:os.getcwd []", object)
 
 
-@pytest.mark.xfail(strict=True, reason="defect: YAML 1.1 reads '1e-3' as text, so --set pause=1e-3 fails for a float parameter")
-def test_parse_text_reads_exponent_notation_for_a_float() -> None:
-    assert parse_text("1e-3", float) == 0.001
+@pytest.mark.parametrize(("text", "value"), [("1e-3", 0.001), ("2E3", 2000.0), ("1.5e+2", 150.0), ("3", 3.0)])
+def test_parse_text_reads_exponent_notation_for_a_float(text: str, value: float) -> None:
+    parsed = parse_text(text, float)
+    assert (parsed, type(parsed)) == (value, float)
+
+
+def test_parse_text_still_rejects_a_non_number_for_a_float() -> None:
+    with pytest.raises(TypeMismatch, match="--set pause must be float, got bool True"):
+        parse_text("true", float, "--set pause")
 
 
 # -- compatible --------------------------------------------------------------------------------
@@ -185,6 +191,12 @@ def test_compatible_accepts_what_the_reader_can_use(written: Any, read: Any) -> 
         (int | None, int),
         (dict, list),
         (list[float], tuple[float, float]),
+        (list[int], list[str]),
+        (list[str], list[int]),
+        (dict[str, int], dict[str, str]),
+        (bool, int),
+        (bool, int | None),
+        (list[bool], list[int]),
     ],
 )
 def test_compatible_rejects_what_the_reader_cannot_use(written: Any, read: Any) -> None:
@@ -199,12 +211,10 @@ def test_compatible_takes_a_subclass_for_its_base() -> None:
     assert not compatible(Opaque, Special)
 
 
-@pytest.mark.xfail(strict=True, reason="defect: compatible() ignores item types, so list[int] written is accepted for list[str] read")
 def test_compatible_compares_the_item_types_of_lists() -> None:
     assert not compatible(list[int], list[str])
 
 
-@pytest.mark.xfail(strict=True, reason="defect: compatible(bool, int) is True, while conform() says a bool is never an int")
 def test_compatible_never_takes_a_bool_for_an_int_as_conform_does() -> None:
     assert not compatible(bool, int)
 

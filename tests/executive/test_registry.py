@@ -177,9 +177,8 @@ def test_a_ports_behaviour_without_port_declarations_is_rejected() -> None:
         NodeRegistry().register(NoPorts)
 
 
-@pytest.mark.xfail(strict=True, reason="defect: registering an instance instead of a class raises AttributeError ('__name__'), not RegistryError")
 def test_an_instance_instead_of_a_class_is_rejected_with_a_registry_error() -> None:
-    with pytest.raises(RegistryError):
+    with pytest.raises(RegistryError, match=r"^register\(\) takes a node class, got the instance "):
         NodeRegistry().register(Grip("g"))  # type: ignore[arg-type]
 
 

@@ -141,11 +141,6 @@ def test_dot_escapes_quotes_in_names(shape: list[ShapeNode]) -> None:
     assert '[label="Say \\"hi\\"' in dot
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="defect: the name/type line break is written as '\\\\n' (the label's backslash escaped by _quote), so graphviz draws "
-    "a literal backslash-n ('Greet\\nLog' on one line in tree.svg) instead of two lines",
-)
 def test_a_leaf_label_puts_its_type_on_a_second_line(shape: list[ShapeNode]) -> None:
     dot = to_dot(shape)
     assert '[label="Ok\\nSuccess"' in dot

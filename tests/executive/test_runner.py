@@ -70,6 +70,19 @@ class Boom(Node, register=False):
         return Status.RUNNING
 
 
+class Needy(Node, register=False):
+    """Asks the run's backend for a gripper (raises SetupError when the run has none)."""
+
+    INPUT_PORTS = {}
+    OUTPUT_PORTS = {}
+
+    def initialise(self) -> None:
+        self.backend.open_gripper()
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
 @pytest.fixture(autouse=True)
 def _clean_blackboard() -> Iterator[None]:
     py_trees.blackboard.Blackboard.clear()
@@ -82,6 +95,7 @@ def registry() -> NodeRegistry:
     r = NodeRegistry.from_entry_points()
     r.register(Action)
     r.register(Boom)
+    r.register(Needy)
     return r
 
 
@@ -165,12 +179,38 @@ def test_status_events_record_each_change_with_tick_old_and_new(make_runner: Mak
     assert by_node["/Main"] == [(1, "INVALID", "RUNNING"), (2, "RUNNING", "SUCCESS")]
     assert by_node["/Main/Count"] == [(1, "INVALID", "RUNNING"), (2, "RUNNING", "SUCCESS")]
     assert by_node["/Main/Hello"] == [(1, "INVALID", "SUCCESS")]
-    for changes in by_node.values():
+    assert by_node["/Main/Count/Step"] == [(1, "INVALID", "SUCCESS"), (2, "SUCCESS", "SUCCESS")], "re-entered: succeeding again is logged"
+    for path, changes in by_node.items():
         olds = [old for _, old, _ in changes]
         news = ["INVALID", *[new for _, _, new in changes][:-1]]
         assert olds == news, "each change starts where the previous one ended"
-        assert all(old != new for _, old, new in changes)
+        if path != "/Main/Count/Step":
+            assert all(old != new for _, old, new in changes), "only a re-entered node is logged without a status change here"
     assert all("feedback" in e for e in status)
+    assert [e["feedback"] for e in status if e["node"] == "/Main/Count/Step"] == ["-> 1", "-> 2"]
+
+
+WAITER = """
+    tree: waiter
+    root:
+      sequence:
+        name: Main
+        memory: true
+        children:
+          - Scripted: {name: Slow, statuses: [RUNNING, RUNNING, SUCCESS]}
+"""
+
+
+def test_a_feedback_change_without_a_status_change_is_a_status_event(make_runner: MakeRunner) -> None:
+    result = make_runner(WAITER).run()
+    slow = [(e["tick"], e["old"], e["new"], e["feedback"]) for e in events_of(result) if e["event"] == "status" and e["node"] == "/Main/Slow"]
+    assert slow == [
+        (1, "INVALID", "RUNNING", "scripted RUNNING (1/3)"),
+        (2, "RUNNING", "RUNNING", "scripted RUNNING (2/3)"),
+        (3, "RUNNING", "SUCCESS", "scripted SUCCESS (3/3)"),
+    ]
+    main = [(e["tick"], e["old"], e["new"]) for e in events_of(result) if e["event"] == "status" and e["node"] == "/Main"]
+    assert main == [(1, "INVALID", "RUNNING"), (3, "RUNNING", "SUCCESS")], "a node still RUNNING with the same feedback is not logged again"
 
 
 def test_write_events_record_blackboard_writes(make_runner: MakeRunner) -> None:
@@ -312,6 +352,10 @@ def test_exit_codes_by_outcome(outcome: str, code: int) -> None:
     assert RunResult(outcome, "", 0, 0.0, 0.0, None).exit_code == code
 
 
+def test_a_run_ended_by_bad_input_exits_2() -> None:
+    assert RunResult("ERROR", "", 0, 0.0, 0.0, None, bad_input=True).exit_code == 2
+
+
 def test_a_failing_tree_ends_in_failure_naming_the_deepest_failing_node(make_runner: MakeRunner) -> None:
     result = make_runner(
         """
@@ -342,22 +386,61 @@ def test_the_maximum_duration_ends_the_run_in_timeout_and_halts_running_nodes(ma
     assert set(result.statuses.values()) == {"INVALID"}
     events = events_of(result)
     halts = [e for e in events if e["event"] == "halt"]
-    assert [(h["tick"], h["reason"]) for h in halts] == [(21, "maximum duration of 1 s reached")]
+    assert [(h["tick"], h["reason"]) for h in halts] == [(22, "maximum duration of 1 s reached")], "the halt is one more step"
+    halted = [(e["tick"], e["node"], e["old"], e["new"]) for e in events if e["event"] == "status" and e["new"] == "INVALID"]
+    assert halted == [(22, "/Main", "RUNNING", "INVALID"), (22, "/Main/Ready", "SUCCESS", "INVALID"), (22, "/Main/Work", "RUNNING", "INVALID")]
+    assert (events[-1]["event"], events[-1]["tick"], events[-1]["ticks"]) == ("end", 22, 21)
     assert summary_of(result)["outcome"] == "TIMEOUT"
     assert summary_of(result)["exit_code"] == 1
+    assert summary_of(result)["ticks"] == 21, "the real ticks, without the halt's step"
+
+
+def test_the_tree_txt_of_a_halted_run_shows_the_statuses_before_the_halt(make_runner: MakeRunner) -> None:
+    result = make_runner(LONG, max_duration=1.0, render=True).run()
+    assert result.out_dir is not None
+    assert set(result.statuses.values()) == {"INVALID"}, "the result keeps the final statuses"
+    assert (result.out_dir / "tree.txt").read_text(encoding="utf-8").splitlines() == [
+        "halted after tick 21 (maximum duration of 1 s reached); statuses as they were then:",
+        "[*] Main (sequence)",
+        "    [✔] Ready (Success)",
+        "    [*] Work (Action)",
+    ]
+    dot = (result.out_dir / "tree.dot").read_text(encoding="utf-8")
+    assert dot.count('fillcolor="#fbd38d"') == 2, "Main and Work drawn RUNNING"
+    assert dot.count('fillcolor="#9be59b"') == 1, "Ready drawn SUCCESS"
+    assert 'fillcolor="#eeeeee"' not in dot, "nothing drawn INVALID"
+
+
+def test_the_tree_txt_of_a_run_that_ends_by_itself_has_no_header(make_runner: MakeRunner) -> None:
+    result = make_runner(LONG.replace("Action: {name: Work}", "Failure: {name: Work}")).run()
+    assert result.out_dir is not None
+    assert (result.out_dir / "tree.txt").read_text(encoding="utf-8").splitlines() == [
+        "[✕] Main (sequence)",
+        "    [✔] Ready (Success)",
+        "    [✕] Work (Failure)",
+    ]
 
 
 def test_request_stop_ends_the_run_interrupted_with_log_and_summary_written(make_runner: MakeRunner) -> None:
     runner = make_runner(LONG)
-    runner.on_tick = lambda tick, _statuses: runner.request_stop("interrupted by SIGINT") if tick == 4 else None
+    seen: list[int] = []
+
+    def hook(tick: int, _statuses: dict[str, str]) -> None:
+        seen.append(tick)
+        if tick == 4:
+            runner.request_stop("interrupted by SIGINT")
+
+    runner.on_tick = hook
     result = runner.run()
     assert (result.outcome, result.exit_code, result.ticks) == ("INTERRUPTED", 130, 4)
+    assert seen == [1, 2, 3, 4, 5], "on_tick is called once more, with step 5, for the halt"
     assert result.reason == "interrupted by SIGINT"
     work = runner.built.node("/Main/Work")
     assert isinstance(work, Action)
     assert work.journal == ["start", "cancel"]
     events = events_of(result)
     assert [e["event"] for e in events[-5:]] == ["halt", "status", "status", "status", "end"]
+    assert {e["tick"] for e in events[-5:]} == {5}
     assert events[-1]["outcome"] == "INTERRUPTED"
     summary = summary_of(result)
     assert (summary["outcome"], summary["exit_code"], summary["ticks"]) == ("INTERRUPTED", 130, 4)
@@ -404,11 +487,6 @@ def test_a_node_raising_ends_the_run_in_error_naming_the_node_and_halts_the_rest
     assert (summary["outcome"], summary["reason"], summary["exit_code"]) == ("ERROR", result.reason, 1)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="defect: the error event's traceback is format_exc(limit=8) cut to 300 characters by summarise(): it shows only the runner's "
-    "outermost frames, never the node's frame or the exception line",
-)
 def test_the_error_event_traceback_reaches_the_raising_node(make_runner: MakeRunner) -> None:
     result = make_runner("""
         tree: broken
@@ -416,8 +494,41 @@ def test_the_error_event_traceback_reaches_the_raising_node(make_runner: MakeRun
           Boom: {name: Gripper}
     """).run()
     (error,) = [e for e in events_of(result) if e["event"] == "error"]
-    assert "in update" in error["traceback"]
-    assert "RuntimeError: the gripper fell off" in error["traceback"]
+    frames = error["traceback"]
+    assert isinstance(frames, list)
+    assert all(isinstance(frame, str) for frame in frames)
+    assert 1 < len(frames) <= 12, "the last 12 entries of the formatted exception"
+    assert frames[-1] == "RuntimeError: the gripper fell off"
+    node_frame = frames[-2]
+    assert "test_runner.py" in node_frame
+    assert ", in update\n" in node_frame
+    assert 'raise RuntimeError("the gripper fell off")' in node_frame
+
+
+def test_a_node_error_records_the_changes_of_the_failing_tick_before_the_halt(make_runner: MakeRunner) -> None:
+    result = make_runner("""
+        tree: broken
+        root:
+          parallel:
+            name: Both
+            children:
+              - Wait: {name: Short, duration: 0.1}
+              - Boom: {name: Gripper, after: 3}
+    """).run()
+    assert (result.outcome, result.ticks) == ("ERROR", 3)
+    events = events_of(result)
+    short = [(e["tick"], e["old"], e["new"], e["feedback"]) for e in events if e["event"] == "status" and e["node"] == "/Both/Short"]
+    assert short == [
+        (1, "INVALID", "RUNNING", "0.100 s left"),
+        (2, "RUNNING", "RUNNING", "0.050 s left"),
+        (3, "RUNNING", "SUCCESS", "waited 0.1 s"),
+        (4, "SUCCESS", "INVALID", "waited 0.1 s"),
+    ], "Short succeeded in the tick Gripper raised in: that change is logged at tick 3, the halt at 4"
+    kinds = [(e["event"], e["tick"]) for e in events if e["event"] in ("error", "halt")]
+    assert kinds == [("error", 3), ("halt", 4)]
+    assert events.index(next(e for e in events if e["event"] == "status" and e["tick"] == 3)) > events.index(
+        next(e for e in events if e["event"] == "error")
+    ), "the failing tick's changes are recorded after the error, before the halt"
 
 
 def test_a_node_raising_in_setup_ends_the_run_in_error_before_the_first_tick(make_runner: MakeRunner) -> None:
@@ -434,6 +545,30 @@ def test_a_node_raising_in_setup_ends_the_run_in_error_before_the_first_tick(mak
     assert result.reason == "/Main/Driver raised ConnectionError: no driver"
     assert summary_of(result)["outcome"] == "ERROR"
     assert events_of(result)[-1]["event"] == "end"
+
+
+def test_a_node_needing_a_backend_in_a_run_without_one_is_bad_input_exiting_2(make_runner: MakeRunner) -> None:
+    result = make_runner("""
+        tree: needy
+        root:
+          sequence:
+            name: Main
+            memory: true
+            children:
+              - Success: {name: Ready}
+              - Needy: {name: Grip}
+    """).run()
+    assert (result.outcome, result.bad_input, result.exit_code, result.ticks) == ("ERROR", True, 2, 1)
+    assert result.reason == "/Main/Grip raised SetupError: /Main/Grip: this node needs a backend (run with --backend NAME)"
+    summary = summary_of(result)
+    assert (summary["outcome"], summary["exit_code"], summary["reason"]) == ("ERROR", 2, result.reason)
+    (error,) = [e for e in events_of(result) if e["event"] == "error"]
+    assert error["message"] == result.reason
+
+
+def test_a_node_error_is_not_bad_input(make_runner: MakeRunner) -> None:
+    result = make_runner("tree: broken\nroot:\n  Boom: {name: Gripper}\n").run()
+    assert (result.outcome, result.bad_input, result.exit_code) == ("ERROR", False, 1)
 
 
 def test_run_result_statuses_and_actions_match_the_summary(make_runner: MakeRunner) -> None:

@@ -233,11 +233,6 @@ def test_run_tree_takes_settings(fetch: Path, tmp_path: Path) -> None:
     assert (tmp_path / "run" / "summary.json").is_file()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="defect: testing.run_tree ignores the tree's run: section (tick_period, max_duration), which api.run_tree and "
-    "`clutterbt run` apply; a tree relying on run.max_duration never ends under run_tree",
-)
 def test_run_tree_applies_the_run_section_of_the_tree(tmp_path: Path) -> None:
     path = tmp_path / "forever.yaml"
     path.write_text(
@@ -261,5 +256,8 @@ def test_run_tree_applies_the_run_section_of_the_tree(tmp_path: Path) -> None:
                 raise RuntimeError("the run did not stop by itself")
             super().advance(dt)
 
-    result, _ = run_tree(path, clock=Bounded())
+    result, runner = run_tree(path, clock=Bounded())
     assert (result.outcome, result.ticks) == ("TIMEOUT", 5)
+    assert result.clock_time == pytest.approx(2.0)
+    assert runner.settings.tick_period == 0.5
+    assert result.out_dir is None, "no run folder is written without settings"

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import py_trees
 import pytest
 from clutterbt.executive.build import build_tree
-from clutterbt.executive.errors import TreeError
+from clutterbt.executive.errors import TreeError, UsageError
 from clutterbt.executive.load import LoadedTree, load_tree, validate_tree
 from clutterbt.executive.registry import NodeRegistry
 from clutterbt.executive.resolved import ResolvedNode
@@ -99,10 +99,9 @@ def test_a_miscapitalised_keyword_is_an_unknown_type_suggesting_the_keyword(tree
 
 def test_an_unknown_port_is_reported_with_a_suggestion_and_the_ports_there_are(trees: TreeFiles) -> None:
     diagnostic = trees.error("tree: t\nroot:\n  Log: {message: hi, levle: warning}\n")
-    assert str(diagnostic) == "main.yaml:3:29: unknown port 'levle' of Log (did you mean 'level'?); its ports: level, message"
+    assert str(diagnostic) == "main.yaml:3:22: unknown port 'levle' of Log (did you mean 'level'?); its ports: level, message"
 
 
-@pytest.mark.xfail(strict=True, reason="defect: an unknown port is reported at its value, which may be lines below the port's name")
 def test_an_unknown_port_is_reported_at_its_name_when_its_value_is_on_the_next_line(trees: TreeFiles) -> None:
     diagnostic = trees.error("tree: t\nroot:\n  Log:\n    message: hi\n    levle:\n      - warning\n")
     assert str(diagnostic.location) == "main.yaml:5:5"
@@ -201,6 +200,19 @@ class TestStaticDataFlow:
     def test_a_key_of_the_blackboard_section_may_be_read(self, trees: TreeFiles) -> None:
         assert trees.diagnostics("tree: t\nblackboard:\n  n: 0\nroot:\n  Increment: {value: '{n}', result: '{n}'}\n") == []
 
+    def test_a_blackboard_entry_has_the_type_of_its_literal(self, trees: TreeFiles) -> None:
+        diagnostic = trees.error("tree: t\nblackboard:\n  count: \"three\"\nroot:\n  Increment: {value: '{count}', result: '{count}'}\n")
+        assert str(diagnostic) == (
+            "main.yaml:5:22: /Increment (Increment.value) reads {/count} as int, but blackboard entry 'count' of 't' writes it as str"
+        )
+
+    def test_a_bool_blackboard_entry_is_not_read_as_an_int(self, trees: TreeFiles) -> None:
+        diagnostic = trees.error("tree: t\nblackboard:\n  n: true\nroot:\n  Increment: {value: '{n}', result: '{m}'}\n")
+        assert str(diagnostic) == "main.yaml:5:22: /Increment (Increment.value) reads {/n} as int, but blackboard entry 'n' of 't' writes it as bool"
+
+    def test_an_int_blackboard_entry_may_feed_a_float_reader(self, trees: TreeFiles) -> None:
+        assert trees.diagnostics("tree: t\nblackboard:\n  n: 2\nroot:\n  Wait: {duration: '{n}'}\n") == []
+
     def test_a_key_seeded_from_a_parameter_may_be_read(self, trees: TreeFiles) -> None:
         loaded = trees.load("tree: t\nparams:\n  start: 5\nblackboard:\n  n: $start\nroot:\n  Increment: {value: '{n}', result: '{n}'}\n")
         assert seeds_of(loaded) == {"/n": 5}
@@ -222,6 +234,63 @@ class TestStaticDataFlow:
 
     def test_an_input_port_of_the_root_tree_is_provided_by_the_caller(self, trees: TreeFiles) -> None:
         assert trees.diagnostics("tree: t\nports:\n  goal: {direction: in, type: float}\nroot:\n  Wait: {duration: '{goal}'}\n") == []
+
+
+class TestRootInputPorts:
+    """A subtree file run on its own: its interface input ports are given like parameters."""
+
+    ALONE = (
+        "tree: alone\nports:\n  goal: {direction: in, type: float}\n  done: {direction: out, type: bool, required: false}\n"
+        "root:\n  sequence: {memory: true, children: [{Wait: {duration: '{goal}'}}, {Set: {value: true, output: '{done}'}}]}\n"
+    )
+
+    def test_an_input_port_takes_a_set_value_parsed_by_its_type(self, trees: TreeFiles) -> None:
+        loaded = trees.load(self.ALONE, set_text={"goal": "1e-1"})
+        assert [(seed.key, seed.value, seed.data_type) for seed in loaded.resolved.seeds] == [("/goal", 0.1, float)]
+        assert loaded.resolved.missing_inputs == []
+        assert loaded.params == {}, "a port is not a parameter"
+        build_tree(loaded)
+        assert py_trees.blackboard.Blackboard.get("/goal") == 0.1
+
+    def test_an_input_port_takes_a_python_value_converted_to_its_type(self, trees: TreeFiles) -> None:
+        loaded = trees.load(self.ALONE, params={"goal": 2})
+        (seed,) = loaded.resolved.seeds
+        assert (seed.key, seed.value, type(seed.value)) == ("/goal", 2.0, float)
+
+    def test_a_required_input_port_without_a_value_validates_but_does_not_build(self, trees: TreeFiles) -> None:
+        assert trees.diagnostics(self.ALONE) == []
+        loaded = trees.load(self.ALONE)
+        assert loaded.resolved.missing_inputs == ["goal"]
+        with pytest.raises(UsageError) as raised:
+            build_tree(loaded)
+        assert str(raised.value) == "tree 'alone' takes input ports a parent tree normally gives; to run it alone give --set goal=<float>"
+
+    def test_every_missing_required_input_port_is_named(self, trees: TreeFiles) -> None:
+        text = self.ALONE.replace("ports:\n", "ports:\n  label: {direction: inout, type: str}\n")
+        with pytest.raises(UsageError) as raised:
+            build_tree(trees.load(text))
+        assert str(raised.value).endswith("to run it alone give --set label=<str>, --set goal=<float>")
+
+    def test_an_input_port_with_a_default_or_not_required_needs_no_value(self, trees: TreeFiles) -> None:
+        with_default = self.ALONE.replace("{direction: in, type: float}", "{direction: in, type: float, default: 0.5}")
+        loaded = trees.load(with_default)
+        assert [(seed.key, seed.value) for seed in loaded.resolved.seeds] == [("/goal", 0.5)]
+        build_tree(loaded)
+        optional = self.ALONE.replace("{direction: in, type: float}", "{direction: in, type: float, required: false}")
+        assert trees.load(optional).resolved.missing_inputs == []
+
+    def test_a_set_value_overrides_the_port_default(self, trees: TreeFiles) -> None:
+        with_default = self.ALONE.replace("{direction: in, type: float}", "{direction: in, type: float, default: 0.5}")
+        loaded = trees.load(with_default, set_text={"goal": "2"})
+        assert [(seed.key, seed.value) for seed in loaded.resolved.seeds] == [("/goal", 2.0)]
+
+    def test_a_value_of_the_wrong_type_is_reported_at_the_port_declaration(self, trees: TreeFiles) -> None:
+        diagnostic = trees.error(self.ALONE, set_text={"goal": "soon"})
+        assert str(diagnostic) == "main.yaml:3:3: --set goal must be float, got str 'soon' (declared here)"
+
+    def test_an_out_port_cannot_be_given(self, trees: TreeFiles) -> None:
+        diagnostic = trees.error(self.ALONE, set_text={"done": "true", "goal": "1"})
+        assert str(diagnostic) == "main.yaml:1:1: --set: tree 'alone' has no parameter 'done'; its parameters and input ports are goal"
 
     def test_a_reader_of_another_type_than_the_writer_is_reported(self, trees: TreeFiles) -> None:
         diagnostic = trees.error(
@@ -284,7 +353,7 @@ class TestSubtreeErrors:
     def test_an_unknown_subtree_port_is_reported_with_a_suggestion(self, trees: TreeFiles) -> None:
         trees.write("c.yaml", "tree: c\nports:\n  target: {direction: in, type: int, default: 0}\nroot:\n  Check: {value: '{target}', expected: 1}\n")
         diagnostic = trees.error("tree: t\nroot:\n  subtree: {file: c, ports: {targte: 1}}\n")
-        assert str(diagnostic) == "main.yaml:3:38: subtree 'c' has no port 'targte' (did you mean 'target'?); its ports: target"
+        assert str(diagnostic) == "main.yaml:3:30: subtree 'c' has no port 'targte' (did you mean 'target'?); its ports: target"
 
     def test_a_missing_required_subtree_port_is_reported_at_the_include(self, trees: TreeFiles) -> None:
         trees.write(
@@ -324,11 +393,11 @@ class TestParameterErrors:
 
     def test_a_set_value_of_the_wrong_type_is_reported(self, trees: TreeFiles) -> None:
         diagnostic = trees.error(self.TREE, set_text={"speed": "fast"})
-        assert str(diagnostic) == "main.yaml:1:1: --set speed must be float, got str 'fast'"
+        assert str(diagnostic) == "main.yaml:3:3: --set speed must be float, got str 'fast' (declared here)", "at the declaration of speed"
 
     def test_a_parameter_given_from_python_is_checked_against_its_type(self, trees: TreeFiles) -> None:
         diagnostic = trees.error(self.TREE, params={"speed": "fast"})
-        assert str(diagnostic) == "main.yaml:1:1: parameter speed must be float, got str 'fast'"
+        assert str(diagnostic) == "main.yaml:3:3: parameter speed must be float, got str 'fast' (declared here)", "at the declaration of speed"
 
     def test_a_parameter_for_a_tree_without_parameters_is_reported(self, trees: TreeFiles) -> None:
         diagnostic = trees.error("tree: t\nroot: Success\n", set_text={"speed": "1"})
@@ -344,9 +413,6 @@ class TestParameterErrors:
         messages = [str(d) for d in trees.diagnostics(self.REQUIRED)]
         assert messages[0] == "main.yaml:1:1: tree 't' needs parameter 'speed' (float): metres per second"
 
-    @pytest.mark.xfail(
-        strict=True, reason="defect: a declared parameter that is not given is also reported as 'unknown parameter $speed (did you mean 'speed'?)'"
-    )
     def test_a_missing_parameter_is_not_also_reported_as_unknown_where_it_is_used(self, trees: TreeFiles) -> None:
         messages = [str(d) for d in trees.diagnostics(self.REQUIRED)]
         assert messages == ["main.yaml:1:1: tree 't' needs parameter 'speed' (float): metres per second"]
@@ -366,6 +432,12 @@ class TestCompositeAndDecoratorOptions:
     def test_memory_must_be_a_bool(self, trees: TreeFiles) -> None:
         diagnostic = trees.error("tree: t\nroot:\n  selector: {memory: 'yes', children: [Success]}\n")
         assert str(diagnostic) == "main.yaml:3:22: 'memory' of selector must be bool, got str 'yes'"
+
+    def test_retry_without_attempts_says_what_attempts_counts(self, trees: TreeFiles) -> None:
+        diagnostic = trees.error("tree: t\nroot:\n  retry: {child: Success}\n")
+        assert (
+            str(diagnostic) == "main.yaml:3:10: retry needs 'attempts' (tries the child gets (>= 1): it may fail attempts-1 times and still succeed)"
+        )
 
     def test_retry_needs_at_least_one_attempt(self, trees: TreeFiles) -> None:
         diagnostic = trees.error("tree: t\nroot:\n  retry: {attempts: 0, child: Success}\n")
@@ -452,15 +524,19 @@ class TestNodeShape:
         loaded = trees.load(text)
         assert [n.path for n in loaded.resolved.root.walk() if n.name == "Step"] == ["/Sequence/A/Step", "/Sequence/B/Step"]
 
-    @pytest.mark.xfail(strict=True, reason="defect: an explicit name equal to an auto-numbered sibling's ('Success#2') gives two nodes one path")
-    def test_node_paths_are_unique_even_when_a_name_looks_auto_numbered(self, trees: TreeFiles) -> None:
+    def test_a_name_may_not_contain_the_hash_of_auto_numbered_paths(self, trees: TreeFiles) -> None:
         text = "tree: t\nroot:\n  sequence: {memory: true, children: [Success, Success, {Success: {name: 'Success#2'}}]}\n"
-        try:
-            loaded = trees.load(text)
-        except TreeError:
-            return
-        paths = [n.path for n in loaded.resolved.root.walk()]
-        assert len(paths) == len(set(paths)), paths
+        diagnostic = trees.error(text)
+        assert str(diagnostic) == "main.yaml:3:74: a node's 'name' must be non-empty text without '/' or '#' (they are reserved for paths)"
+
+    @pytest.mark.parametrize(("written", "read_as"), [("No", False), ("yes", True), ("on", True)])
+    def test_a_name_yaml_reads_as_a_boolean_must_be_quoted(self, trees: TreeFiles, written: str, read_as: bool) -> None:
+        diagnostic = trees.error(f"tree: t\nroot:\n  Success: {{name: {written}}}\n")
+        assert str(diagnostic) == f"main.yaml:3:19: a node's 'name' must be text; YAML read this name as the boolean {read_as}: quote it"
+
+    def test_a_quoted_name_yaml_would_read_as_a_boolean_is_text(self, trees: TreeFiles) -> None:
+        loaded = trees.load("tree: t\nroot:\n  Success: {name: 'No'}\n")
+        assert loaded.resolved.root.path == "/No"
 
 
 def test_every_diagnostic_of_a_stage_is_reported_together_in_file_order(trees: TreeFiles) -> None:
@@ -477,7 +553,7 @@ def test_every_diagnostic_of_a_stage_is_reported_together_in_file_order(trees: T
     assert [str(d) for d in trees.diagnostics(text)] == [
         "main.yaml:6:9: unknown node type 'Wiat' (did you mean 'Wait'?)",
         "main.yaml:7:9: Log needs input port 'message' (str): text to log",
-        "main.yaml:7:23: unknown port 'mesage' of Log (did you mean 'message'?); its ports: level, message",
+        "main.yaml:7:15: unknown port 'mesage' of Log (did you mean 'message'?); its ports: level, message",
         "main.yaml:8:26: port 'duration' of Wait must be float, got str 'soon'",
     ]
 
@@ -585,10 +661,7 @@ class TestSubtrees:
         second = node_at(loaded, "/Sequence/inner#2/Sequence/Remember").ports["output"].key
         assert first != second
 
-    @pytest.mark.xfail(
-        strict=True, reason="defect: sibling includes named 'Lift and verify' and 'Lift-and-verify' share the namespace /Lift_and_verify"
-    )
-    def test_sibling_includes_with_different_names_never_share_a_namespace(self, trees: TreeFiles) -> None:
+    def test_sibling_includes_whose_names_give_one_namespace_are_an_error_at_the_second(self, trees: TreeFiles) -> None:
         trees.write("inner.yaml", INNER)
         text = """\
             tree: t
@@ -599,10 +672,44 @@ class TestSubtrees:
                   - subtree: {file: inner, name: Lift and verify, ports: {target: 3}}
                   - subtree: {file: inner, name: Lift-and-verify, ports: {target: 3}}
             """
+        diagnostic = trees.error(text)
+        assert str(diagnostic) == (
+            "main.yaml:7:9: subtree /Sequence/Lift-and-verify would share the blackboard namespace /Lift_and_verify with "
+            "/Sequence/Lift and verify: give one a different 'name' or 'namespace'"
+        )
+
+    def test_includes_anywhere_in_the_tree_may_not_share_a_namespace(self, trees: TreeFiles) -> None:
+        trees.write("leaf.yaml", "tree: leaf\nroot:\n  Set: {value: 1, output: '{n}'}\n")
+        trees.write("middle.yaml", "tree: middle\nroot:\n  subtree: {file: leaf, namespace: low}\n")
+        text = """\
+            tree: t
+            root:
+              sequence:
+                memory: true
+                children:
+                  - subtree: {file: middle, namespace: high}
+                  - subtree: {file: leaf, namespace: high/low}
+            """
+        diagnostic = trees.error(text)
+        assert str(diagnostic) == (
+            "main.yaml:7:9: subtree /Sequence/leaf would share the blackboard namespace /high/low with "
+            "/Sequence/middle/leaf: give one a different 'name' or 'namespace'"
+        )
+
+    def test_an_explicit_namespace_makes_sibling_includes_of_one_name_distinct(self, trees: TreeFiles) -> None:
+        trees.write("inner.yaml", INNER)
+        text = """\
+            tree: t
+            root:
+              sequence:
+                memory: true
+                children:
+                  - subtree: {file: inner, name: Lift and verify, ports: {target: 3}}
+                  - subtree: {file: inner, name: Lift-and-verify, namespace: lift2, ports: {target: 3}}
+            """
         loaded = trees.load(text)
-        first = node_at(loaded, "/Sequence/Lift and verify/Sequence/Remember").ports["output"].key
-        second = node_at(loaded, "/Sequence/Lift-and-verify/Sequence/Remember").ports["output"].key
-        assert first != second
+        assert node_at(loaded, "/Sequence/Lift and verify/Sequence/Remember").ports["output"].key == "/Lift_and_verify/seen"
+        assert node_at(loaded, "/Sequence/Lift-and-verify/Sequence/Remember").ports["output"].key == "/lift2/seen"
 
     def test_nested_subtrees_nest_their_namespaces(self, trees: TreeFiles) -> None:
         trees.write("leaf.yaml", "tree: leaf\nroot:\n  Set: {value: 1, output: '{deep}'}\n")
@@ -641,7 +748,7 @@ class TestSubtrees:
         trees.write("inner.yaml", INNER)
         diagnostics = trees.diagnostics("tree: t\nroot:\n  subtree: {file: inner, ports: {target: 3}, params: {sped: 1, speed: fast}}\n")
         assert [str(d) for d in diagnostics] == [
-            "main.yaml:3:61: subtree 'inner' has no parameter 'sped' (did you mean 'speed'?)",
+            "main.yaml:3:55: subtree 'inner' has no parameter 'sped' (did you mean 'speed'?)",
             "main.yaml:3:71: parameter 'speed' of subtree 'inner' must be float, got str 'fast'",
         ]
 
@@ -708,6 +815,7 @@ class TestParameters:
         [
             ("speed", "2", 2.0),
             ("speed", "0.75", 0.75),
+            ("speed", "1e-3", 0.001),
             ("tries", "5", 5),
             ("verbose", "true", True),
             ("verbose", "no", False),

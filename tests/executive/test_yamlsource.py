@@ -114,10 +114,17 @@ def test_an_invalid_timestamp_is_a_tree_error_not_a_value_error() -> None:
     assert "month must be in 1..12" in message
 
 
-@pytest.mark.xfail(strict=True, reason="defect: a scalar the safe constructor rejects (bad timestamp) is reported at file:1:1, not at its line")
 def test_an_invalid_timestamp_is_reported_at_its_line() -> None:
     (message,) = diagnostics_of("a: 1\nb: 2001-13-45\n")
-    assert message.startswith("f.yaml:2:")
+    assert message == "f.yaml:2:4: invalid value '2001-13-45': month must be in 1..12"
+
+
+def test_loading_goes_on_after_an_invalid_value_and_reports_the_other_problems() -> None:
+    assert diagnostics_of("a: 1\nb: 2001-13-45\nc: 2001-02-30\nc: 1\n") == [
+        "f.yaml:2:4: invalid value '2001-13-45': month must be in 1..12",
+        "f.yaml:3:4: invalid value '2001-02-30': day is out of range for month",
+        "f.yaml:4:1: duplicate key 'c' (first at line 3)",
+    ]
 
 
 def test_aliases_and_merge_keys_give_the_merged_values() -> None:
@@ -126,10 +133,20 @@ def test_aliases_and_merge_keys_give_the_merged_values() -> None:
     assert document["e"] == {"x": 1, "y": 2}
 
 
-@pytest.mark.xfail(strict=True, reason="defect: a key overriding one merged in with '<<' is reported as a duplicate key")
-def test_a_key_may_override_one_merged_in_with_a_merge_key() -> None:
-    document = load_located("base: &b {x: 1, y: 2}\nd:\n  <<: *b\n  x: 5\n", "f.yaml")
+@pytest.mark.parametrize("text", ["base: &b {x: 1, y: 2}\nd:\n  <<: *b\n  x: 5\n", "base: &b {x: 1, y: 2}\nd:\n  x: 5\n  <<: *b\n"])
+def test_a_key_may_override_one_merged_in_with_a_merge_key(text: str) -> None:
+    document = load_located(text, "f.yaml")
     assert document["d"] == {"x": 5, "y": 2}
+    assert document["d"].key_locs["x"].line == (4 if text.endswith("x: 5\n") else 3), "located at the overriding key"
+
+
+def test_a_key_written_twice_beside_a_merge_key_is_still_a_duplicate() -> None:
+    assert diagnostics_of("base: &b {x: 1, y: 2}\nd:\n  <<: *b\n  x: 5\n  x: 6\n") == ["f.yaml:5:3: duplicate key 'x' (first at line 4)"]
+
+
+def test_of_several_merged_maps_the_first_gives_a_shared_key() -> None:
+    document = load_located("a: &a {x: 1}\nb: &b {x: 2, y: 3}\nd:\n  <<: [*a, *b]\n", "f.yaml")
+    assert document["d"] == {"x": 1, "y": 3}
 
 
 def test_diagnostics_print_as_file_line_col_message_and_a_tree_error_sorts_them() -> None:
