@@ -1,0 +1,429 @@
+"""The pybullet simulation backend: one world, one robot, its tools and cameras, stepped by the run's clock.
+
+:class:`SimBackend` implements :class:`clutterbt.backends.protocols.RobotBackend` (and so the
+executive's :class:`~clutterbt.executive.backend.Backend`). Create it with :meth:`SimBackend.launch`
+(or through the ``sim`` entry point, :func:`clutterbt.backends.sim.factory.create`).
+
+Worlds (:class:`SimOptions` ``world``):
+
+- ``bin`` (paper A): the table, the part-sphere bin and piled blocks
+  (:func:`clutterbt.backends.sim.scenes.build_bin_world`), and the HIRO upper body at home. Arms
+  ``right`` (suction nozzle: :attr:`suction`), ``left`` (sweep plate), ``waist`` and ``head``; camera
+  ``head``: a Kinect V2 (512 x 424, colour registered to depth) in the optical frame
+  ``head_camera_optical``, so it moves with the head.
+- ``table`` (paper B): the table with the target and obstacles
+  (:func:`clutterbt.backends.sim.scenes.build_table_world`), and the MICO2 at home. Arm ``arm``,
+  :attr:`gripper`; camera ``overhead``: a fixed Kinect V2 (960 x 540 colour, 512 x 424 depth)
+  at :data:`OVERHEAD_CAMERA_POSE`, looking straight down at the table.
+
+Physics: a fixed step of ``1 / physics_hz`` seconds (:data:`PHYSICS_HZ` = 240 Hz, pybullet's
+default and what its contact parameters are tuned for), :data:`SOLVER_ITERATIONS` solver
+iterations (also while the scene is generated), gravity -9.81 m/s^2 along z, deterministic overlapping pairs: the same options and the
+same commands give bit-identical runs. Resting scene objects may sleep (Bullet deactivates a body
+at rest for 2 s; a moving body wakes what it touches), and so does the robot while nothing
+commands it: a still pile costs almost no physics time (>50x real time with 30 blocks, the robot
+at home). Bullet joins bodies into one simulation island when their bounding boxes (grown by its
+2 cm contact threshold) overlap, so a moving arm within a few centimetres of the pile wakes the
+whole pile, and a stirred pile of 30 blocks steps at ~3x real time until it settles again.
+
+Rendering: the ``renderer`` option (EGL plugin by default, falling back to TinyRenderer where it
+does not load); with ``gui`` (a pybullet window, which needs a display) cameras render with
+TinyRenderer, as the EGL plugin cannot share the window's client.
+
+Clock: :meth:`now` is the number of physics steps taken times the step. :meth:`advance` takes
+``round((t_asked - now) / step)`` steps, where ``t_asked`` is the sum of every ``dt`` asked so far,
+so many small ``dt`` add up exactly. Each step: the arms give their motors this step's targets,
+pybullet steps, then the arms, the suction and the gripper read the result and update their
+actions.
+
+Events (:meth:`attach_event_sink`): every command (``execute``, suction ``on``/``off``, gripper
+``open``/``close``) is a ``command`` event, its outcome a ``result`` event, every fault a ``fault``
+event; all have the fields ``device`` and ``what`` (and ``status``/``reason`` for results and
+faults).
+
+Not in the protocol, for the oracle, benchmarks and tests: :attr:`client_id`, :attr:`scene`,
+:attr:`robot`, :meth:`suction_attached`, :meth:`gripper_held`, :meth:`camera`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+import pybullet as p
+from numpy.typing import NDArray
+
+from ..camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH
+from ..objectdb import ObjectDatabase, ObjectModel, load_blocks
+from ..protocols import Arm, Camera, Gripper, Suction
+from ..robot_model import RobotModel, hiro_model, mico2_model
+from ..types import Fault
+from . import scenes
+from .arm import SimArm
+from .camera import SimCamera
+from .depth_noise import DepthNoiseModel
+from .gripper import SimGripper
+from .render import Renderer
+from .robot import BASE_LINK, DeviceLog, SimClock, SimRobot
+from .suction import SimSuction
+
+if TYPE_CHECKING:
+    from clutterbt.executive.backend import EventSink
+
+__all__ = [
+    "GRAVITY",
+    "HEAD_CAMERA",
+    "OVERHEAD_CAMERA",
+    "OVERHEAD_CAMERA_POSE",
+    "PHYSICS_HZ",
+    "SOLVER_ITERATIONS",
+    "SimBackend",
+    "SimOptions",
+]
+
+World = Literal["bin", "table"]
+RendererChoice = Literal["egl", "tiny"]
+
+PHYSICS_HZ = 240.0
+"""Default physics rate, Hz: the step is 1/240 s."""
+
+SOLVER_ITERATIONS = 50
+"""pybullet ``numSolverIterations`` (its default): a pile stirred by a sweep comes to rest and sleeps
+again within a few seconds; with 20 its blocks keep jittering above the sleep threshold and the
+pile never sleeps (~3x real time from then on instead of >50x)."""
+
+WARMUP_STEPS = 3
+"""Physics steps taken after loading the robot, before the clock starts (see :meth:`SimBackend.launch`)."""
+
+GRAVITY = 9.81
+"""Gravity, m/s^2, along -z."""
+
+HEAD_CAMERA = "head"
+"""The bin world's camera: HIRO's head Kinect V2, registered, in ``head_camera_optical``."""
+
+OVERHEAD_CAMERA = "overhead"
+"""The table world's camera: a fixed Kinect V2 above the table."""
+
+
+def _overhead_pose() -> NDArray[np.float64]:
+    pose = np.eye(4)
+    # optical frame: z (forward) straight down, x (image right) along world -y, y (image down) along world -x:
+    # the robot is at the bottom of the image, the table's far edge at the top.
+    pose[:3, 0] = (0.0, -1.0, 0.0)
+    pose[:3, 1] = (-1.0, 0.0, 0.0)
+    pose[:3, 2] = (0.0, 0.0, -1.0)
+    pose[:3, 3] = (0.45, 0.0, 1.10)
+    pose.setflags(write=False)
+    return pose
+
+
+OVERHEAD_CAMERA_POSE: NDArray[np.float64] = _overhead_pose()
+"""``T_world_camera`` of the table world's overhead camera: 1.10 m above the table's centre (0.45, 0),
+looking straight down (it sees ~1.56 x 1.27 m of the table plane at its depth resolution)."""
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """The simulation's options (see :func:`clutterbt.backends.sim.factory.create` for their parsing).
+
+    Attributes:
+        world: ``bin`` (HIRO, bin of blocks) or ``table`` (MICO2, objects on a table).
+        seed: seeds the scene and the cameras' noise.
+        gui: open a pybullet window (needs a display).
+        renderer: ``egl`` (the EGL plugin, falling back to TinyRenderer) or ``tiny``.
+        n_blocks: bin world: how many blocks (None: the scene's default).
+        target: table world: the target's class (None: the scene's choice).
+        obstacles: table world: how many obstacles (None: the scene's default).
+        interfering: table world: how many of them interfere with the grasp (None: the scene's choice).
+        physics_hz: physics steps per second.
+    """
+
+    world: World = "bin"
+    seed: int = 0
+    gui: bool = False
+    renderer: RendererChoice = "egl"
+    n_blocks: int | None = None
+    target: str | None = None
+    obstacles: int | None = None
+    interfering: int | None = None
+    physics_hz: float = PHYSICS_HZ
+
+    def as_dict(self) -> dict[str, Any]:
+        """The options that are set, JSON-able."""
+        return {k: v for k, v in asdict(self).items() if v is not None}
+
+
+class SimBackend:
+    """A running simulation (see the module docstring). Create it with :meth:`launch`.
+
+    Attributes:
+        options: what it was launched with.
+        client_id: its pybullet client.
+        scene: the world's scene (``BinScene`` or ``TableScene``: ``objects``, ``static_bodies``).
+        robot: the simulated robot.
+    """
+
+    def __init__(
+        self,
+        options: SimOptions,
+        client_id: int,
+        clock: SimClock,
+        log: DeviceLog,
+        renderer: Renderer,
+        scene: Any,
+        robot: SimRobot,
+        arms: Mapping[str, SimArm],
+        suction: SimSuction | None,
+        gripper: SimGripper | None,
+        cameras: Mapping[str, Camera],
+    ) -> None:
+        self.options = options
+        self.client_id = client_id
+        self.scene = scene
+        self.robot = robot
+        self._clock = clock
+        self._log = log
+        self._renderer = renderer
+        self._arms = MappingProxyType(dict(arms))
+        self._arm_list = list(arms.values())
+        self._suction = suction
+        self._gripper = gripper
+        self._cameras = MappingProxyType(dict(cameras))
+        self._asked = 0.0
+        self._closed = False
+
+    @classmethod
+    def launch(cls, options: SimOptions) -> SimBackend:
+        """Connect a pybullet client, build the world, load the robot at home, set up tools and cameras.
+
+        Raises:
+            ValueError: ``options.gui`` without a display (no ``DISPLAY`` on Linux).
+            RuntimeError: pybullet cannot connect or load the robot.
+        """
+        if options.gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            raise ValueError("option gui needs a display, and DISPLAY is not set (run without gui, or set DISPLAY)")
+        client = int(p.connect(p.GUI if options.gui else p.DIRECT))
+        if client < 0:
+            raise RuntimeError("pybullet could not connect" + (" a GUI (is there a display?)" if options.gui else ""))
+        try:
+            dt = 1.0 / options.physics_hz
+            p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
+            p.setPhysicsEngineParameter(
+                fixedTimeStep=dt, numSolverIterations=SOLVER_ITERATIONS, numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=client
+            )
+            renderer = Renderer.create(client, "tiny" if options.gui else options.renderer)
+            scene: scenes.BinScene | scenes.TableScene
+            if options.world == "bin":
+                scene = scenes.build_bin_world(client, seed=options.seed, n_blocks=options.n_blocks, physics=None)
+                model = hiro_model()
+            else:
+                scene = scenes.build_table_world(
+                    client, seed=options.seed, target=options.target, obstacles=options.obstacles, interfering=options.interfering, physics=None
+                )
+                model = mico2_model()
+            clock = SimClock(dt)
+            log = DeviceLog(clock.now)
+            robot = SimRobot.load(client, model, clock.now)
+            # Resetting the robot's joints to home wakes the settled scene for the first two steps
+            # (Bullet's islands still see the links' stale bounding boxes): take them (off the clock,
+            # the robot holding home) and put the scene back to sleep as its generator left it, and the robot with it.
+            for _ in range(WARMUP_STEPS):
+                p.stepSimulation(physicsClientId=client)
+            for body in [*(obj.body_id for obj in scene.objects), robot.body_id]:
+                p.changeDynamics(body, BASE_LINK, activationState=p.ACTIVATION_STATE_SLEEP, physicsClientId=client)
+            arms = {name: SimArm(robot, group, clock, log) for name, group in model.arms.items()}
+            suction = SimSuction(robot, clock, log, _block_models(scene)) if options.world == "bin" else None
+            gripper = SimGripper(robot, clock, log) if options.world == "table" else None
+            noise = DepthNoiseModel()
+            cameras: dict[str, Camera] = {}
+            if options.world == "bin":
+                camera_frame = model.camera_frame or "head_camera_optical"
+                cameras[HEAD_CAMERA] = SimCamera(
+                    client_id=client,
+                    renderer=renderer,
+                    name=HEAD_CAMERA,
+                    intrinsics=KINECT_V2_DEPTH,
+                    pose_fn=lambda: robot.link_pose(camera_frame),
+                    clock_fn=clock.now,
+                    noise=noise,
+                    seed=options.seed,
+                )
+            else:
+                cameras[OVERHEAD_CAMERA] = SimCamera(
+                    client_id=client,
+                    renderer=renderer,
+                    name=OVERHEAD_CAMERA,
+                    intrinsics=KINECT_V2_DEPTH,
+                    pose_fn=OVERHEAD_CAMERA_POSE.copy,
+                    clock_fn=clock.now,
+                    noise=noise,
+                    seed=options.seed,
+                    rgb_intrinsics=KINECT_V2_COLOUR_QHD,
+                )
+        except BaseException:
+            if p.isConnected(physicsClientId=client):
+                p.disconnect(physicsClientId=client)
+            raise
+        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras)
+
+    # -- RobotBackend ------------------------------------------------------------------------------
+
+    @property
+    def description(self) -> RobotModel:
+        """The robot's URDF, base pose, arm groups and limits."""
+        return self.robot.model
+
+    @property
+    def arms(self) -> Mapping[str, Arm]:
+        """Arms by name (bin: ``right``, ``left``, ``waist``, ``head``; table: ``arm``)."""
+        return self._arms
+
+    @property
+    def suction(self) -> Suction | None:
+        """The suction nozzle (bin world), else None."""
+        return self._suction
+
+    @property
+    def gripper(self) -> Gripper | None:
+        """The gripper (table world), else None."""
+        return self._gripper
+
+    @property
+    def cameras(self) -> Mapping[str, Camera]:
+        """Cameras by name (bin: ``head``; table: ``overhead``)."""
+        return self._cameras
+
+    @property
+    def world(self) -> str:
+        """``bin`` or ``table``."""
+        return self.options.world
+
+    def faults(self) -> list[Fault]:
+        """Faults since the last call, oldest first (then cleared)."""
+        return self._log.take_faults()
+
+    def now(self) -> float:
+        """Sim time, seconds: physics steps taken times the step."""
+        return self._clock.now()
+
+    def advance(self, dt: float) -> None:
+        """Let ``dt`` seconds of sim time pass (rounded to whole physics steps, see the module docstring).
+
+        Raises:
+            ValueError: ``dt`` is negative or not finite.
+            RuntimeError: the backend is closed.
+        """
+        if not (math.isfinite(dt) and dt >= 0.0):
+            raise ValueError(f"advance(dt) needs a finite dt >= 0, got {dt}")
+        self._check_open()
+        self._asked += dt
+        steps = round(self._asked / self._clock.dt) - self._clock.steps
+        client = self.client_id
+        arms, suction, gripper = self._arm_list, self._suction, self._gripper
+        for _ in range(steps):
+            for arm in arms:
+                arm.pre_step()
+            p.stepSimulation(physicsClientId=client)
+            self._clock.tick()
+            for arm in arms:
+                arm.post_step()
+            if suction is not None and suction.busy:
+                suction.post_step()
+            if gripper is not None:
+                gripper.post_step()
+        self._refresh_busy()
+
+    def attach_event_sink(self, sink: EventSink) -> None:
+        """Report commands, results and faults to ``sink`` from now on."""
+        self._log.attach(sink)
+
+    def info(self) -> dict[str, Any]:
+        """Name, world, seed, options and renderer, JSON-able."""
+        return {
+            "name": "sim",
+            "world": self.options.world,
+            "seed": self.options.seed,
+            "options": self.options.as_dict(),
+            "renderer": self._renderer.name,
+            "robot": self.robot.model.name,
+            "physics_hz": self.options.physics_hz,
+        }
+
+    def close(self) -> None:
+        """Release the renderer and disconnect the pybullet client; idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        self._renderer.close()
+        if p.isConnected(physicsClientId=self.client_id):
+            p.disconnect(physicsClientId=self.client_id)
+
+    # -- for the oracle, benchmarks and tests --------------------------------------------------------
+
+    def suction_attached(self) -> int | None:
+        """The body the suction nozzle holds, or None (also None in the table world)."""
+        return self._suction.attached_body() if self._suction is not None else None
+
+    def gripper_held(self) -> int | None:
+        """The body between the gripper's fingers, or None (also None in the bin world)."""
+        return self._gripper.held_body() if self._gripper is not None else None
+
+    def camera(self, name: str) -> Camera:
+        """The camera ``name``; KeyError naming the cameras there are."""
+        try:
+            return self._cameras[name]
+        except KeyError:
+            raise KeyError(f"no camera {name!r} in the {self.world} world (cameras: {sorted(self._cameras)})") from None
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` was called."""
+        return self._closed
+
+    def __enter__(self) -> SimBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"SimBackend(world={self.world!r}, seed={self.options.seed}, t={self.now():.3f} s{', closed' if self._closed else ''})"
+
+    # -- internals ---------------------------------------------------------------------------------
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("the sim backend is closed")
+
+    def _refresh_busy(self) -> None:
+        busy = any(arm.busy for arm in self._arm_list)
+        busy = busy or (self._gripper is not None and self._gripper.busy)
+        busy = busy or (self._suction is not None and self._suction.is_on and self._suction.attached_body() is None)
+        self.robot.set_busy(busy)
+
+
+def _block_models(scene: Any) -> dict[int, ObjectModel]:
+    """Object-database models of the scene's blocks by body id (for the suction's face checks)."""
+    db: ObjectDatabase | None = None
+    models: dict[int, ObjectModel] = {}
+    for obj in scene.objects:
+        model = getattr(obj, "model", None)
+        if not isinstance(model, ObjectModel):
+            if getattr(obj, "kind", None) != "block" or not isinstance(model, int | str):
+                continue
+            db = db or load_blocks()
+            found = db.objects.get(model) if isinstance(model, int) else next((m for m in db.objects.values() if m.name == model), None)
+            if found is None:
+                continue
+            model = found
+        if model.virtual and model.stands_for is not None:
+            db = db or load_blocks()
+            model = db.objects[model.stands_for]
+        models[int(obj.body_id)] = model
+    return models

@@ -1,0 +1,154 @@
+"""The ``sim`` entry point: options (from a tree's ``run`` section or ``--backend-opt``) -> a running :class:`SimBackend`.
+
+Registered in pyproject.toml as ``[project.entry-points."clutterbt.backends"] sim =
+"clutterbt.backends.sim.factory:create"``. Options (values may be strings, as typed on a command
+line, or already-parsed YAML scalars):
+
+==============  ======================  =====================================================
+option          values                  meaning
+==============  ======================  =====================================================
+world           ``bin`` | ``table``     paper A's bin of blocks (HIRO) or paper B's table (MICO2); default bin
+seed            integer                 scene generation and camera noise; default 0
+gui             boolean                 a pybullet window (needs a display); default false
+renderer        ``egl`` | ``tiny``      EGL plugin (falls back to TinyRenderer) or TinyRenderer; default egl
+n_blocks        integer 1..60           bin world: blocks in the bin; default: the scene's
+target          apple|banana|cup|bottle table world: the target's class; default: the scene's
+obstacles       integer 0..20           table world: obstacles on the table; default: the scene's
+interfering     integer 0..obstacles    table world: obstacles in the way of the grasp; default: the scene's
+physics_hz      number 60..2000         physics steps per second; default 240
+==============  ======================  =====================================================
+
+Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
+executive reports it as ``backend 'sim': ...`` and exits with code 2).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any, cast
+
+from .backend import PHYSICS_HZ, RendererChoice, SimBackend, SimOptions, World
+
+__all__ = ["OPTIONS", "TARGETS", "create", "parse_options"]
+
+OPTIONS: tuple[str, ...] = ("world", "seed", "gui", "renderer", "n_blocks", "target", "obstacles", "interfering", "physics_hz")
+"""Every option the sim backend accepts."""
+
+TARGETS: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
+"""The table world's object classes (paper B)."""
+
+_TRUE = ("true", "yes", "on", "1")
+_FALSE = ("false", "no", "off", "0")
+
+
+def create(options: Mapping[str, Any]) -> SimBackend:
+    """Launch the simulation described by ``options`` (see the module docstring).
+
+    Raises:
+        ValueError: an unknown option or a bad value (the message names it and the accepted values),
+            or ``gui`` without a display (see :meth:`SimBackend.launch`).
+        RuntimeError: pybullet failed to start.
+    """
+    return SimBackend.launch(parse_options(options))
+
+
+def parse_options(options: Mapping[str, Any]) -> SimOptions:
+    """Validate ``options`` into :class:`SimOptions` (strings or typed values; see the module docstring)."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} (accepted: {', '.join(OPTIONS)})")
+    world = _choice(options, "world", ("bin", "table"), "bin")
+    seed = _integer(options, "seed", 0, None, None)
+    gui = _boolean(options, "gui", False)
+    renderer = _choice(options, "renderer", ("egl", "tiny"), "egl")
+    n_blocks = _integer(options, "n_blocks", None, 1, 60)
+    target = _choice(options, "target", TARGETS, None)
+    obstacles = _integer(options, "obstacles", None, 0, 20)
+    interfering = _integer(options, "interfering", None, 0, 20)
+    physics_hz = _number(options, "physics_hz", PHYSICS_HZ, 60.0, 2000.0)
+    for name, value, own in (
+        ("n_blocks", n_blocks, "bin"),
+        ("target", target, "table"),
+        ("obstacles", obstacles, "table"),
+        ("interfering", interfering, "table"),
+    ):
+        if value is not None and world != own:
+            raise ValueError(f"option {name} applies to world {own} only (world is {world})")
+    if interfering is not None and obstacles is not None and interfering > obstacles:
+        raise ValueError(f"option interfering must be at most obstacles ({obstacles}), got {interfering}")
+    assert seed is not None
+    assert physics_hz is not None
+    assert world is not None
+    assert renderer is not None
+    return SimOptions(
+        world=cast(World, world),
+        seed=seed,
+        gui=gui,
+        renderer=cast(RendererChoice, renderer),
+        n_blocks=n_blocks,
+        target=target,
+        obstacles=obstacles,
+        interfering=interfering,
+        physics_hz=physics_hz,
+    )
+
+
+def _choice(options: Mapping[str, Any], name: str, accepted: tuple[str, ...], default: str | None) -> str | None:
+    if name not in options or options[name] is None:
+        return default
+    value = options[name]
+    text = value.strip().lower() if isinstance(value, str) else value
+    if text not in accepted:
+        raise ValueError(f"option {name} must be one of {', '.join(accepted)}, got {value!r}")
+    return cast(str, text)
+
+
+def _integer(options: Mapping[str, Any], name: str, default: int | None, low: int | None, high: int | None) -> int | None:
+    if name not in options or options[name] is None:
+        return default
+    value = options[name]
+    number: int | None = None
+    if isinstance(value, int) and not isinstance(value, bool):
+        number = value
+    elif isinstance(value, float) and value.is_integer():
+        number = int(value)
+    elif isinstance(value, str):
+        try:
+            number = int(value.strip())
+        except ValueError:
+            number = None
+    bounds = f" in {low}..{high}" if low is not None and high is not None else (f" >= {low}" if low is not None else "")
+    if number is None or (low is not None and number < low) or (high is not None and number > high):
+        raise ValueError(f"option {name} must be an integer{bounds}, got {value!r}")
+    return number
+
+
+def _number(options: Mapping[str, Any], name: str, default: float, low: float, high: float) -> float:
+    if name not in options or options[name] is None:
+        return default
+    value = options[name]
+    number: float | None = None
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        number = float(value)
+    elif isinstance(value, str):
+        try:
+            number = float(value.strip())
+        except ValueError:
+            number = None
+    if number is None or not math.isfinite(number) or not low <= number <= high:
+        raise ValueError(f"option {name} must be a number in {low:g}..{high:g}, got {value!r}")
+    return number
+
+
+def _boolean(options: Mapping[str, Any], name: str, default: bool) -> bool:
+    if name not in options or options[name] is None:
+        return default
+    value = options[name]
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, int) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str) and value.strip().lower() in _TRUE + _FALSE:
+        return value.strip().lower() in _TRUE
+    raise ValueError(f"option {name} must be a boolean (true/false, yes/no, 1/0), got {value!r}")

@@ -1,0 +1,402 @@
+"""The simulated arm: trajectory checks (names, start, limits, finite differences), tracking, cancel, blocking.
+
+A bare pybullet client with the robot only (no scene, no renderer): each test loads its own robot
+(~20 ms), so tests do not depend on each other.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import pybullet as p
+import pytest
+from clutterbt.backends.protocols import ActionHandle, Arm
+from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics, hiro_model, mico2_model
+from clutterbt.backends.sim import arm as arm_module
+from clutterbt.backends.sim.arm import (
+    PATH_TOLERANCE,
+    START_TOLERANCE,
+    TRACKING_TOLERANCE,
+    SimArm,
+    TrajectoryRejection,
+    check_trajectory,
+    sample_dense,
+)
+from clutterbt.backends.sim.backend import SOLVER_ITERATIONS
+from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
+from clutterbt.backends.types import ActionStatus, JointTrajectory
+
+Array = npt.NDArray[np.float64]
+DT = 1.0 / 240.0
+
+
+# ----------------------------------------------------------------------------------------------
+# Helpers: a smooth timed move, and a small Cartesian offset by damped least squares on the URDF FK
+
+
+def smooth_move(
+    names: Sequence[str], q0: Array, q1: Array, limits: dict[str, JointLimits] | object, scale: float = 0.8, rate: float = 100.0
+) -> JointTrajectory:
+    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
+    lims = dict(limits)  # type: ignore[call-overload]
+    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
+    duration = 0.05
+    for name, dj in zip(names, d, strict=True):
+        duration = max(
+            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
+        )
+    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
+    s = (1 - np.cos(math.pi * t / duration)) / 2
+    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
+    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
+    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
+
+
+def offset_ik(model: RobotModel, q: dict[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
+    """Joint positions (of ``names``) that move ``frame`` by ``dx`` (m, base frame) keeping its orientation."""
+    q = dict(q)
+    start = forward_kinematics(model, q, frame)
+    goal = start.copy()
+    goal[:3, 3] += np.asarray(dx)
+    for _ in range(50):
+        pose = forward_kinematics(model, q, frame)
+        rot = 0.5 * sum(np.cross(pose[:3, i], goal[:3, i]) for i in range(3))
+        err = np.concatenate([goal[:3, 3] - pose[:3, 3], rot])
+        if np.linalg.norm(err) < 1e-9:
+            break
+        jac = np.zeros((6, len(names)))
+        for i, n in enumerate(names):
+            dq = dict(q)
+            dq[n] += 1e-6
+            moved = forward_kinematics(model, dq, frame)
+            jac[:3, i] = (moved[:3, 3] - pose[:3, 3]) / 1e-6
+            r = moved[:3, :3] @ pose[:3, :3].T
+            jac[3:, i] = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2e-6
+        step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(6), err)
+        for i, n in enumerate(names):
+            q[n] += float(step[i])
+    return np.array([q[n] for n in names])
+
+
+@dataclass
+class Rig:
+    client: int
+    clock: SimClock
+    log: DeviceLog
+    robot: SimRobot
+    arms: dict[str, SimArm]
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            for a in self.arms.values():
+                a.pre_step()
+            p.stepSimulation(physicsClientId=self.client)
+            self.clock.tick()
+            for a in self.arms.values():
+                a.post_step()
+
+    def run(self, handle: ActionHandle, timeout: float = 20.0) -> None:
+        for _ in range(round(timeout / DT)):
+            if handle.status().done:
+                return
+            self.step()
+        raise AssertionError(f"still running after {timeout} s: {handle}")
+
+
+def make_rig(model: RobotModel) -> Rig:
+    client = p.connect(p.DIRECT)
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.setPhysicsEngineParameter(fixedTimeStep=DT, numSolverIterations=SOLVER_ITERATIONS, deterministicOverlappingPairs=1, physicsClientId=client)
+    clock = SimClock(DT)
+    log = DeviceLog(clock.now)
+    robot = SimRobot.load(client, model, clock.now)
+    return Rig(client, clock, log, robot, {name: SimArm(robot, group, clock, log) for name, group in model.arms.items()})
+
+
+@pytest.fixture
+def hiro() -> Iterator[Rig]:
+    rig = make_rig(hiro_model())
+    yield rig
+    p.disconnect(physicsClientId=rig.client)
+
+
+@pytest.fixture
+def mico() -> Iterator[Rig]:
+    rig = make_rig(mico2_model())
+    yield rig
+    p.disconnect(physicsClientId=rig.client)
+
+
+# ----------------------------------------------------------------------------------------------
+# Pure checks
+
+
+def _limits() -> dict[str, JointLimits]:
+    return {n: JointLimits(n, -1.0, 1.0, 0.5, 1.0, 5.0) for n in ("a", "b")}
+
+
+def test_sample_dense_matches_trajectory_sample() -> None:
+    model = hiro_model()
+    names = model.arms["right"].joints
+    q0 = np.array([model.home[n] for n in names])
+    traj = smooth_move(names, q0, q0 + 0.2, model.joint_limits, rate=7.0)
+    times = np.linspace(-0.1, traj.duration + 0.1, 333)
+    positions, velocities = sample_dense(traj, times)
+    for t, q, v in zip(times, positions, velocities, strict=True):
+        q_ref, v_ref = traj.sample(float(t))
+        np.testing.assert_allclose(q, q_ref, atol=1e-12)
+        np.testing.assert_allclose(v, v_ref, atol=1e-12)
+
+
+def test_a_valid_trajectory_is_accepted_and_sampled_at_every_step() -> None:
+    traj = smooth_move(("a", "b"), np.zeros(2), np.array([0.3, -0.2]), _limits())
+    plan = check_trajectory(traj, ("b", "a"), _limits(), np.zeros(2), DT)
+    assert not isinstance(plan, TrajectoryRejection)
+    assert plan.positions.shape == (math.ceil(traj.duration / DT - 1e-9) + 1, 2)
+    np.testing.assert_allclose(plan.positions[-1], [-0.2, 0.3])  # reordered to the arm's order
+
+
+@pytest.mark.parametrize(
+    ("change", "code", "words"),
+    [
+        ("names", "joint_names", ["missing ['b']", "unknown ['c']"]),
+        ("start", "start_mismatch", ["joint a", "waypoint 0", f"start tolerance is {START_TOLERANCE}"]),
+        ("position", "position_limit", ["joint b", "waypoint 1", "upper limit 1.0000 rad"]),
+        ("velocity_array", "velocity_limit", ["joint a", "waypoint 1", "limit 0.5000 rad/s"]),
+        ("acceleration_array", "acceleration_limit", ["joint b", "waypoint 0", "limit 1.0000 rad/s^2"]),
+        ("too_fast", "velocity_limit", ["joint a", "finite differences", "limit 0.5000 rad/s", "between waypoints 0 and 1"]),
+        ("jerky", "acceleration_limit", ["joint a", "finite differences", "limit 1.0000 rad/s^2"]),
+    ],
+)
+def test_an_invalid_trajectory_is_rejected_naming_joint_waypoint_and_limit(change: str, code: str, words: list[str]) -> None:
+    names = ("a", "b")
+    times = np.array([0.0, 1.0, 2.0])
+    positions = np.array([[0.0, 0.0], [0.1, 0.1], [0.2, 0.2]])
+    velocities = np.zeros((3, 2))
+    accelerations = np.zeros((3, 2))
+    measured = np.zeros(2)
+    if change == "names":
+        names = ("a", "c")
+    elif change == "start":
+        measured = np.array([0.05, 0.0])
+    elif change == "position":
+        positions[1, 1] = 1.2
+    elif change == "velocity_array":
+        velocities[1, 0] = 0.6
+    elif change == "acceleration_array":
+        accelerations[0, 1] = -1.2
+    elif change == "too_fast":
+        times = np.array([0.0, 0.5, 1.0])
+        positions[:, 0] = [0.0, 0.6, 0.6]  # 1.2 rad/s average over the first half second
+        velocities[:, 0] = [0.0, 0.0, 0.0]
+    elif change == "jerky":
+        # dense waypoints along a steady 0.3 rad/s line but with zero velocities: the cubic between
+        # every pair of waypoints starts and stops, far beyond the acceleration limit
+        times = np.linspace(0.0, 1.0, 11)
+        positions = np.stack([0.3 * times, np.zeros(11)], axis=1)
+        velocities = np.zeros((11, 2))
+        accelerations = np.zeros((11, 2))
+    traj = JointTrajectory(names, times, positions, velocities, accelerations)
+    result = check_trajectory(traj, ("a", "b"), _limits(), measured, DT)
+    assert isinstance(result, TrajectoryRejection), result
+    assert result.code == code
+    for word in words:
+        assert word in result.message, result.message
+
+
+def test_the_interpolated_path_must_stay_within_the_position_limits() -> None:
+    # waypoints inside the limits, but the cubic overshoots the upper limit between them
+    traj = JointTrajectory(
+        ("a", "b"), np.array([0.0, 2.0, 4.0]), np.array([[0.0, 0.0], [0.99, 0.0], [0.0, 0.0]]), np.array([[0.0, 0.0], [0.4, 0.0], [0.0, 0.0]])
+    )
+    result = check_trajectory(traj, ("a", "b"), _limits(), np.zeros(2), DT)
+    assert isinstance(result, TrajectoryRejection)
+    assert result.code == "position_limit"
+    assert "between waypoints 1 and 2" in result.message
+
+
+# ----------------------------------------------------------------------------------------------
+# Execution
+
+
+def test_sim_arm_is_an_arm(hiro: Rig) -> None:
+    right = hiro.arms["right"]
+    assert isinstance(right, Arm)
+    assert right.joint_names == tuple(f"RARM_JOINT{i}" for i in range(6))
+    assert right.tool_frame == "suction_tip"
+    state = right.state()
+    assert state.positions.shape == (6,)
+    assert state.velocities.shape == (6,)
+    np.testing.assert_allclose(state.positions, [hiro.robot.model.home[n] for n in right.joint_names], atol=1e-9)
+    expected = hiro.robot.model.base_pose @ forward_kinematics(hiro.robot.model, hiro.robot.model.home, "suction_tip")
+    np.testing.assert_allclose(right.tool_pose(), expected, atol=1e-6)
+
+
+def test_a_rejected_trajectory_fails_at_once_and_records_a_fault(hiro: Rig) -> None:
+    right = hiro.arms["right"]
+    q0 = right.state().positions
+    q1 = q0.copy()
+    q1[2] = 0.3  # RARM_JOINT2's upper limit is 0
+    handle = right.execute(smooth_move(right.joint_names, q0, q1, right.limits))
+    assert handle.status() is ActionStatus.FAILED
+    assert "RARM_JOINT2" in handle.reason
+    assert "upper limit" in handle.reason
+    faults = hiro.log.take_faults()
+    assert [(f.code, f.device) for f in faults] == [("position_limit", "right")]
+    assert faults[0].message == handle.reason
+    hiro.step(24)
+    np.testing.assert_allclose(right.state().positions, q0, atol=1e-4)  # nothing moved
+
+
+def test_execution_tracks_the_command_within_the_tracking_tolerance(hiro: Rig) -> None:
+    right = hiro.arms["right"]
+    model = hiro.robot.model
+    q0 = right.state().positions
+    q1 = offset_ik(model, model.home, right.joint_names, right.tool_frame, (0.06, 0.03, -0.08))
+    traj = smooth_move(right.joint_names, q0, q1, right.limits, scale=0.95)
+    handle = right.execute(traj)
+    start = hiro.clock.now()
+    errors = []
+    while not handle.status().done:
+        hiro.step()
+        wanted, _ = traj.sample(hiro.clock.now() - start)
+        errors.append(float(np.max(np.abs(right.state().positions - wanted))))
+        assert 0.0 <= handle.progress() <= 1.0
+    assert handle.status() is ActionStatus.SUCCEEDED, handle.reason
+    assert handle.progress() == 1.0
+    assert max(errors) <= TRACKING_TOLERANCE
+    assert max(errors) < 1e-3  # in practice: the motors follow to a small fraction of the tolerance
+    assert np.max(np.abs(right.state().positions - q1)) <= TRACKING_TOLERANCE
+    assert hiro.clock.now() - start <= traj.duration + 0.1
+    expected = model.base_pose @ forward_kinematics(model, dict(zip(right.joint_names, q1, strict=True)), right.tool_frame)
+    np.testing.assert_allclose(right.tool_pose()[:3, 3], expected[:3, 3], atol=2e-3)
+
+
+def test_the_mico2_arm_tracks_its_trajectory_too(mico: Rig) -> None:
+    arm = mico.arms["arm"]
+    model = mico.robot.model
+    q0 = arm.state().positions
+    q1 = offset_ik(model, model.home, arm.joint_names, arm.tool_frame, (0.05, -0.05, 0.05))
+    traj = smooth_move(arm.joint_names, q0, q1, arm.limits, scale=0.95)
+    handle = arm.execute(traj)
+    start = mico.clock.now()
+    worst = 0.0
+    while not handle.status().done:
+        mico.step()
+        worst = max(worst, float(np.max(np.abs(arm.state().positions - traj.sample(mico.clock.now() - start)[0]))))
+    assert handle.status() is ActionStatus.SUCCEEDED, handle.reason
+    assert worst <= TRACKING_TOLERANCE
+
+
+def test_cancel_decelerates_within_the_limits_then_holds(hiro: Rig) -> None:
+    right = hiro.arms["right"]
+    q0 = right.state().positions
+    q1 = q0 + np.array([0.4, -0.4, -0.4, 0.4, 0.4, 0.4])
+    traj = smooth_move(right.joint_names, q0, q1, right.limits)
+    handle = right.execute(traj)
+    hiro.step(round(traj.duration / 2 / DT))
+    moving = right.state().velocities
+    assert np.max(np.abs(moving)) > 0.2
+    handle.cancel()
+    assert handle.status() is ActionStatus.CANCELLED
+    assert handle.reason == "cancelled"
+    handle.cancel()  # idempotent
+    previous = right.state().velocities
+    amax = np.array([right.limits[n].acceleration for n in right.joint_names])
+    for _ in range(round(0.6 / DT)):
+        hiro.step()
+        velocity = right.state().velocities
+        assert np.all(np.abs(velocity - previous) / DT <= amax * 1.25 + 0.5)  # decelerates, no slam stop
+        previous = velocity
+    stopped = right.state().positions
+    hiro.step(120)
+    assert np.max(np.abs(right.state().positions - stopped)) < 1e-4
+    assert np.max(np.abs(right.state().velocities)) < 1e-3
+    assert np.max(np.abs(stopped - q1)) > 0.1  # it stopped short of the goal
+    assert not right.busy
+
+
+def test_a_new_trajectory_supersedes_the_running_one(hiro: Rig) -> None:
+    left = hiro.arms["left"]
+    q0 = left.state().positions
+    first = left.execute(smooth_move(left.joint_names, q0, q0 + 0.2, left.limits))
+    hiro.step(30)
+    here = left.state().positions
+    second = left.execute(smooth_move(left.joint_names, here, here - 0.1, left.limits))
+    assert first.status() is ActionStatus.CANCELLED
+    assert "superseded" in first.reason
+    hiro.run(second)
+    assert second.status() is ActionStatus.SUCCEEDED, second.reason
+    np.testing.assert_allclose(left.state().positions, here - 0.1, atol=TRACKING_TOLERANCE)
+
+
+def test_a_trajectory_must_start_where_the_arm_is(hiro: Rig) -> None:
+    head = hiro.arms["head"]
+    q0 = head.state().positions + START_TOLERANCE * 2
+    handle = head.execute(smooth_move(head.joint_names, q0, q0 + 0.1, head.limits))
+    assert handle.status() is ActionStatus.FAILED
+    assert "waypoint 0" in handle.reason
+    assert "start tolerance" in handle.reason
+    ok = head.execute(smooth_move(head.joint_names, head.state().positions + START_TOLERANCE / 2, head.state().positions + 0.1, head.limits))
+    hiro.run(ok)
+    assert ok.status() is ActionStatus.SUCCEEDED, ok.reason
+
+
+def _obstacle(rig: Rig, top_z: float, xy: Sequence[float]) -> int:
+    shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.06, 0.06, 0.02], physicsClientId=rig.client)
+    return int(p.createMultiBody(0.0, shape, basePosition=[xy[0], xy[1], top_z - 0.02], physicsClientId=rig.client))
+
+
+def test_a_blocked_motion_fails_with_the_joint_that_did_not_reach_the_goal(hiro: Rig) -> None:
+    right = hiro.arms["right"]
+    model = hiro.robot.model
+    tip = right.tool_pose()[:3, 3]
+    _obstacle(hiro, tip[2] - 0.01, tip[:2])  # 1 cm below the nozzle
+    q1 = offset_ik(model, model.home, right.joint_names, right.tool_frame, (0.0, 0.0, -0.03))
+    handle = right.execute(smooth_move(right.joint_names, right.state().positions, q1, right.limits))
+    hiro.run(handle)
+    assert handle.status() is ActionStatus.FAILED
+    assert handle.reason.startswith("did not reach the goal: joint RARM_JOINT")
+    assert "off by" in handle.reason
+    assert "rad" in handle.reason
+    assert [f.code for f in hiro.log.take_faults()] == ["goal_tolerance"]
+    assert right.tool_pose()[2, 3] > tip[2] - 0.012  # the obstacle held the nozzle
+
+
+def test_a_motion_blocked_far_from_its_path_fails_at_once(hiro: Rig) -> None:
+    right = hiro.arms["right"]
+    model = hiro.robot.model
+    tip = right.tool_pose()[:3, 3]
+    _obstacle(hiro, tip[2] - 0.01, tip[:2])
+    q1 = offset_ik(model, model.home, right.joint_names, right.tool_frame, (0.0, 0.0, -0.15))
+    traj = smooth_move(right.joint_names, right.state().positions, q1, right.limits)
+    handle = right.execute(traj)
+    start = hiro.clock.now()
+    hiro.run(handle)
+    assert handle.status() is ActionStatus.FAILED
+    assert "tracking error" in handle.reason
+    assert f"path tolerance {PATH_TOLERANCE}" in handle.reason
+    assert hiro.clock.now() - start < traj.duration
+    assert [f.code for f in hiro.log.take_faults()] == ["path_tolerance"]
+    here = right.state().positions
+    hiro.step(120)
+    assert np.max(np.abs(right.state().positions - here)) < 0.02  # it holds where it was stopped
+
+
+def test_a_single_waypoint_trajectory_succeeds_in_place(hiro: Rig) -> None:
+    waist = hiro.arms["waist"]
+    q = waist.state().positions
+    handle = waist.execute(JointTrajectory(waist.joint_names, np.array([0.0]), q[None, :]))
+    assert handle.status() is ActionStatus.RUNNING
+    hiro.step(2)
+    assert handle.status() is ActionStatus.SUCCEEDED
+
+
+def test_module_documents_its_tolerances() -> None:
+    doc = arm_module.__doc__ or ""
+    for name in ("START_TOLERANCE", "TRACKING_TOLERANCE", "PATH_TOLERANCE", "SETTLE_TIMEOUT", "VELOCITY_MARGIN", "ACCELERATION_MARGIN"):
+        assert name in doc

@@ -1,0 +1,392 @@
+"""The sim backend as a whole: options, worlds, clock, events and faults, cameras, determinism, speed, close.
+
+Backends are shared per module where a test does not disturb them (launching one takes ~0.5 s).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pybullet as p
+import pytest
+from clutterbt.backends.protocols import RobotBackend
+from clutterbt.backends.robot_model import JointLimits
+from clutterbt.backends.sim.backend import HEAD_CAMERA, OVERHEAD_CAMERA, OVERHEAD_CAMERA_POSE, SimBackend, SimOptions
+from clutterbt.backends.sim.factory import create, parse_options
+from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
+from clutterbt.executive.backend import Backend, create_backend
+from clutterbt.executive.errors import UsageError
+
+Array = npt.NDArray[np.float64]
+
+
+def smooth_move(
+    names: Sequence[str], q0: Array, q1: Array, limits: dict[str, JointLimits] | object, scale: float = 0.8, rate: float = 100.0
+) -> JointTrajectory:
+    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
+    lims = dict(limits)  # type: ignore[call-overload]
+    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
+    duration = 0.05
+    for name, dj in zip(names, d, strict=True):
+        duration = max(
+            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
+        )
+    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
+    s = (1 - np.cos(math.pi * t / duration)) / 2
+    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
+    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
+    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
+
+
+class Recorder:
+    def __init__(self) -> None:
+        self.events: list[tuple[str, dict[str, Any]]] = []
+
+    def emit(self, event: str, **fields: Any) -> None:
+        self.events.append((event, fields))
+
+    def kinds(self, device: str | None = None) -> list[tuple[str, str]]:
+        return [(e, f["what"]) for e, f in self.events if device is None or f.get("device") == device]
+
+
+@pytest.fixture(scope="module")
+def bin_backend() -> Iterator[SimBackend]:
+    backend = create({"world": "bin", "seed": 3, "n_blocks": 6})
+    yield backend
+    backend.close()
+
+
+@pytest.fixture(scope="module")
+def table_backend() -> Iterator[SimBackend]:
+    backend = create({"world": "table", "seed": 3, "obstacles": 1})
+    yield backend
+    backend.close()
+
+
+# ----------------------------------------------------------------------------------------------
+# Options
+
+
+def test_options_default_to_the_bin_world() -> None:
+    assert parse_options({}) == SimOptions()
+    assert SimOptions().world == "bin"
+    assert SimOptions().seed == 0
+    assert SimOptions().physics_hz == 240.0
+
+
+def test_options_accept_strings_as_typed_on_a_command_line() -> None:
+    options = parse_options(
+        {"world": "table", "seed": "7", "gui": "false", "renderer": "tiny", "obstacles": "2", "interfering": 1, "physics_hz": "480"}
+    )
+    assert options == SimOptions(world="table", seed=7, gui=False, renderer="tiny", obstacles=2, interfering=1, physics_hz=480.0)
+    assert parse_options({"n_blocks": 5, "seed": 2.0, "gui": 0}).n_blocks == 5
+
+
+@pytest.mark.parametrize(
+    ("options", "words"),
+    [
+        ({"wrold": "bin"}, ["unknown option wrold", "accepted: world, seed"]),
+        ({"world": "kitchen"}, ["option world", "bin, table", "'kitchen'"]),
+        ({"seed": "abc"}, ["option seed", "integer"]),
+        ({"seed": True}, ["option seed"]),
+        ({"gui": "maybe"}, ["option gui", "boolean"]),
+        ({"renderer": "vulkan"}, ["option renderer", "egl, tiny"]),
+        ({"n_blocks": 0}, ["option n_blocks", "1..60"]),
+        ({"n_blocks": 3, "world": "table"}, ["option n_blocks applies to world bin only"]),
+        ({"obstacles": 2}, ["option obstacles applies to world table only"]),
+        ({"world": "table", "obstacles": 1, "interfering": 2}, ["interfering must be at most obstacles"]),
+        ({"world": "table", "target": "pear"}, ["option target", "apple, banana, cup, bottle"]),
+        ({"physics_hz": 10}, ["option physics_hz", "60..2000"]),
+    ],
+)
+def test_bad_options_are_value_errors_naming_the_option(options: dict[str, Any], words: list[str]) -> None:
+    with pytest.raises(ValueError, match="option") as info:
+        parse_options(options)
+    for word in words:
+        assert word in str(info.value)
+
+
+def test_gui_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(ValueError, match="option gui needs a display"):
+        create({"gui": True})
+
+
+def test_the_executive_reports_bad_options_as_a_usage_error() -> None:
+    with pytest.raises(UsageError, match="backend 'sim': option world must be one of bin, table"):
+        create_backend("sim", {"world": "moon"})
+
+
+# ----------------------------------------------------------------------------------------------
+# The bin world
+
+
+def test_the_bin_world_has_hiro_with_suction_and_a_head_camera(bin_backend: SimBackend) -> None:
+    b = bin_backend
+    assert isinstance(b, RobotBackend)
+    assert isinstance(b, Backend)
+    assert b.world == "bin"
+    assert b.description.name == "hiro"
+    assert set(b.arms) == {"right", "left", "waist", "head"}
+    assert b.arms["right"].tool_frame == "suction_tip"
+    assert b.arms["left"].tool_frame == "sweep_plate_center"
+    assert b.suction is not None
+    assert b.gripper is None
+    assert b.suction.pressure_kpa() == pytest.approx(101.325)
+    assert set(b.cameras) == {HEAD_CAMERA}
+    assert len(b.scene.objects) == 6
+    assert len(b.scene.static_bodies) >= 2
+    assert b.suction_attached() is None
+    assert b.gripper_held() is None
+    assert p.isConnected(physicsClientId=b.client_id)
+    info = b.info()
+    assert info["name"] == "sim"
+    assert info["world"] == "bin"
+    assert info["seed"] == 3
+    assert info["options"]["n_blocks"] == 6
+    assert info["renderer"] in ("egl", "tiny")
+
+
+def test_the_head_camera_is_a_registered_kinect_in_the_head_optical_frame(bin_backend: SimBackend) -> None:
+    camera = bin_backend.camera(HEAD_CAMERA)
+    frame = camera.capture()
+    assert isinstance(frame, RGBDFrame)
+    assert frame.rgb.shape == (424, 512, 3)
+    assert frame.depth.shape == (424, 512)
+    assert frame.registered
+    assert frame.camera == HEAD_CAMERA
+    assert frame.stamp == pytest.approx(bin_backend.now())
+    np.testing.assert_allclose(frame.T_world_camera, bin_backend.robot.link_pose("head_camera_optical"), atol=1e-9)
+    assert frame.valid_fraction() > 0.5
+    # it looks at the bin: the median depth is about the ~0.8 m from the head to the bin
+    assert 0.5 < float(np.nanmedian(frame.depth)) < 1.3
+    with pytest.raises(KeyError, match="no camera 'overhead' in the bin world"):
+        bin_backend.camera(OVERHEAD_CAMERA)
+
+
+def test_the_clock_counts_physics_steps_and_sums_small_advances(bin_backend: SimBackend) -> None:
+    b = bin_backend
+    start = b.now()
+    b.advance(0.1)
+    assert b.now() - start == pytest.approx(0.1, abs=1e-9)
+    for _ in range(24):
+        b.advance(0.001)  # less than a step each, 24 ms in all
+    assert b.now() - start == pytest.approx(0.125, abs=1.0 / 240.0 / 2 + 1e-9)
+    b.advance(0.0)
+    with pytest.raises(ValueError, match="advance"):
+        b.advance(-1.0)
+    with pytest.raises(ValueError, match="advance"):
+        b.advance(float("nan"))
+
+
+def test_commands_results_and_faults_reach_the_event_sink(bin_backend: SimBackend) -> None:
+    b = bin_backend
+    sink = Recorder()
+    b.attach_event_sink(sink)
+    b.faults()
+    head = b.arms["head"]
+    q0 = head.state().positions
+    ok = head.execute(smooth_move(head.joint_names, q0, q0 + np.array([0.05, -0.05]), head.limits))
+    bad = head.execute(JointTrajectory(head.joint_names, np.array([0.0, 0.1]), np.array([q0, q0 + 0.3])))
+    assert bad.status() is ActionStatus.FAILED
+    assert ok.status() is ActionStatus.CANCELLED or ok.status() is ActionStatus.RUNNING
+    retry = head.execute(smooth_move(head.joint_names, head.state().positions, q0, head.limits))
+    while not retry.status().done:
+        b.advance(0.05)
+    assert retry.status() is ActionStatus.SUCCEEDED
+    assert b.suction is not None
+    b.suction.set(True)
+    b.suction.set(False)
+    kinds = sink.kinds()
+    assert ("command", "execute") in kinds
+    assert ("result", "execute") in kinds
+    assert ("fault", "velocity_limit") in kinds
+    assert ("command", "on") in kinds
+    assert ("command", "off") in kinds
+    assert ("result", "off") in kinds
+    results = [f for e, f in sink.events if e == "result" and f["what"] == "execute"]
+    assert [r["status"] for r in results] == ["failed", "cancelled", "succeeded"]  # bad, then ok superseded by retry
+    assert "HEAD_JOINT" in results[0]["reason"]
+    faults = b.faults()
+    assert [f.code for f in faults] == ["velocity_limit"]
+    assert faults[0].device == "head"
+    assert b.faults() == []
+    b.attach_event_sink(Recorder())
+
+
+# ----------------------------------------------------------------------------------------------
+# The table world
+
+
+def test_the_table_world_has_the_mico2_with_a_gripper_and_an_overhead_camera(table_backend: SimBackend) -> None:
+    b = table_backend
+    assert b.world == "table"
+    assert b.description.name == "mico2"
+    assert set(b.arms) == {"arm"}
+    assert b.suction is None
+    assert b.gripper is not None
+    assert b.gripper.width() == pytest.approx(0.085, abs=1e-3)
+    assert b.scene.target == b.scene.objects[0].body_id
+    assert len(b.scene.objects) == 2
+    frame = b.camera(OVERHEAD_CAMERA).capture()
+    assert frame.rgb.shape == (540, 960, 3)
+    assert frame.depth.shape == (424, 512)
+    assert not frame.registered
+    np.testing.assert_allclose(frame.T_world_camera, OVERHEAD_CAMERA_POSE)
+    assert float(np.nanmedian(frame.depth)) == pytest.approx(1.10, abs=0.1)  # the table, 1.1 m below
+
+
+def test_the_gripper_reports_to_the_event_sink(table_backend: SimBackend) -> None:
+    b = table_backend
+    sink = Recorder()
+    b.attach_event_sink(sink)
+    assert b.gripper is not None
+    handle = b.gripper.close()
+    while not handle.status().done:
+        b.advance(0.1)
+    assert handle.status() is ActionStatus.SUCCEEDED
+    assert not b.gripper.grasp_detected()
+    assert b.gripper_held() is None
+    handle = b.gripper.open()
+    while not handle.status().done:
+        b.advance(0.1)
+    assert sink.kinds("gripper") == [("command", "close"), ("result", "close"), ("command", "open"), ("result", "open")]
+
+
+# ----------------------------------------------------------------------------------------------
+# Determinism, speed, close
+
+
+def _episode(backend: SimBackend) -> tuple[Array, Array]:
+    right, left = backend.arms["right"], backend.arms["left"]
+    q0 = right.state().positions
+    handle = right.execute(smooth_move(right.joint_names, q0, q0 + np.array([0.2, -0.1, -0.2, 0.1, 0.1, 0.3]), right.limits))
+    backend.advance(0.5)
+    other = left.execute(smooth_move(left.joint_names, left.state().positions, left.state().positions + 0.1, left.limits))
+    backend.advance(0.3)
+    handle.cancel()
+    backend.advance(1.0)
+    assert other.status() is ActionStatus.SUCCEEDED
+    joints = np.concatenate([a.state().positions for a in backend.arms.values()] + [a.state().velocities for a in backend.arms.values()])
+    poses = np.array([np.concatenate(p.getBasePositionAndOrientation(o.body_id, physicsClientId=backend.client_id)) for o in backend.scene.objects])
+    return joints, poses
+
+
+def test_the_same_seed_and_commands_give_identical_states() -> None:
+    runs = []
+    for _ in range(2):
+        with create({"world": "bin", "seed": 11, "n_blocks": 5, "renderer": "tiny"}) as backend:
+            runs.append(_episode(backend))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])
+
+
+def test_a_resting_pile_of_30_blocks_steps_at_least_20_times_faster_than_real_time() -> None:
+    with create({"world": "bin", "seed": 5, "n_blocks": 30, "renderer": "tiny"}) as backend:
+        backend.advance(0.05)
+        start = time.perf_counter()
+        backend.advance(2.0)
+        elapsed = time.perf_counter() - start
+    assert 2.0 / elapsed >= 20.0, f"{2.0 / elapsed:.1f}x real time"
+
+
+def test_close_is_idempotent_and_final() -> None:
+    backend = create({"world": "bin", "seed": 0, "n_blocks": 1, "renderer": "tiny"})
+    client = backend.client_id
+    backend.close()
+    backend.close()
+    assert backend.closed
+    assert not p.isConnected(physicsClientId=client)
+    with pytest.raises(RuntimeError, match="closed"):
+        backend.advance(0.1)
+
+
+# ----------------------------------------------------------------------------------------------
+# Suction on the generated pile
+
+
+def offset_ik(model: Any, q: dict[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
+    """Joint positions (of ``names``) that move ``frame`` by ``dx`` (m, base frame) keeping its orientation."""
+    from clutterbt.backends.robot_model import forward_kinematics
+
+    q = dict(q)
+    goal = forward_kinematics(model, q, frame)
+    goal[:3, 3] += np.asarray(dx)
+    for _ in range(50):
+        pose = forward_kinematics(model, q, frame)
+        rot = 0.5 * sum(np.cross(pose[:3, i], goal[:3, i]) for i in range(3))
+        err = np.concatenate([goal[:3, 3] - pose[:3, 3], rot])
+        if np.linalg.norm(err) < 1e-9:
+            break
+        jac = np.zeros((6, len(names)))
+        for i, n in enumerate(names):
+            dq = dict(q)
+            dq[n] += 1e-6
+            moved = forward_kinematics(model, dq, frame)
+            jac[:3, i] = (moved[:3, 3] - pose[:3, 3]) / 1e-6
+            r = moved[:3, :3] @ pose[:3, :3].T
+            jac[3:, i] = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2e-6
+        step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(6), err)
+        for i, n in enumerate(names):
+            q[n] += float(step[i])
+    return np.array([q[n] for n in names])
+
+
+def _top_face(backend: SimBackend) -> tuple[int, Array] | None:
+    """The highest block face of at least 30 x 30 mm that points up (within 8 deg): (body, centre)."""
+    from clutterbt.backends import objectdb
+    from clutterbt.backends.frames import pose_matrix
+
+    db = objectdb.load_blocks()
+    best: tuple[int, Array] | None = None
+    for obj in backend.scene.objects:
+        pose = pose_matrix(*p.getBasePositionAndOrientation(obj.body_id, physicsClientId=backend.client_id))
+        model = db.objects[int(obj.model)]
+        for face in objectdb.face_frames(model):
+            if face.shape != "rectangle" or min(db.surfaces[face.surface_id].size_mm) < 30.0:
+                continue
+            if (pose[:3, :3] @ face.normal)[2] > math.cos(math.radians(8.0)):
+                centre = pose[:3, :3] @ face.centre + pose[:3, 3]
+                if best is None or centre[2] > best[1][2]:
+                    best = (obj.body_id, centre)
+    return best
+
+
+def test_a_block_of_the_pile_is_sealed_on_and_lifted() -> None:
+    for seed in range(6):
+        with create({"world": "bin", "seed": seed, "n_blocks": 12, "renderer": "tiny"}) as backend:
+            found = _top_face(backend)
+            if found is None:
+                continue
+            body, centre = found
+            arm, model, suction = backend.arms["right"], backend.description, backend.suction
+            assert suction is not None
+
+            def move(dx: Sequence[float], arm: Any = arm, model: Any = model, backend: SimBackend = backend) -> None:
+                here = dict(model.home)
+                here.update(zip(arm.joint_names, arm.state().positions, strict=True))
+                goal = offset_ik(model, here, arm.joint_names, arm.tool_frame, dx)
+                handle = arm.execute(smooth_move(arm.joint_names, arm.state().positions, goal, arm.limits))
+                while not handle.status().done:
+                    backend.advance(0.05)
+                assert handle.status() is ActionStatus.SUCCEEDED, handle.reason
+
+            move(centre + np.array([0.0, 0.0, 0.03]) - arm.tool_pose()[:3, 3])  # above the face, nozzle down
+            move((0.0, 0.0, -0.0325))  # onto it, pressing 2.5 mm
+            suction.set(True)
+            backend.advance(0.5)
+            assert backend.suction_attached() == body, getattr(suction, "refusal", "")
+            assert suction.pressure_kpa() < 40.0
+            z0 = p.getBasePositionAndOrientation(body, physicsClientId=backend.client_id)[0][2]
+            move((0.0, 0.0, 0.12))
+            assert backend.suction_attached() == body
+            assert p.getBasePositionAndOrientation(body, physicsClientId=backend.client_id)[0][2] - z0 > 0.10
+            assert [f.code for f in backend.faults()] == []
+            return
+    pytest.skip("no generated pile had a large block face pointing up")
