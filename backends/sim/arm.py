@@ -453,9 +453,7 @@ class SimArm:
                     f"tracking error: joint {n} off its command by {error[j]:.4f} {self._unit(n)} at t={k * self._clock.dt:.3f} s "
                     f"(path tolerance {PATH_TOLERANCE} {self._unit(n)}): blocked?"
                 )
-                self._log.fault(self.name, "path_tolerance", message)
-                self._end(handle, ActionStatus.FAILED, message)
-                self._hold(measured)
+                self._fail(handle, "path_tolerance", message, measured)
                 return
         if k < plan.last:
             return
@@ -471,9 +469,7 @@ class SimArm:
                 f"did not reach the goal: joint {n} off by {error[j]:.4f} {self._unit(n)} {SETTLE_TIMEOUT:.1f} s after the trajectory's end "
                 f"(tolerance {TRACKING_TOLERANCE} {self._unit(n)})"
             )
-            self._log.fault(self.name, "goal_tolerance", message)
-            self._end(handle, ActionStatus.FAILED, message)
-            self._hold(measured)
+            self._fail(handle, "goal_tolerance", message, measured)
 
     # -- internals -----------------------------------------------------------------------------
 
@@ -483,6 +479,12 @@ class SimArm:
     def _end(self, handle: TrajectoryAction, status: ActionStatus, reason: str = "") -> None:
         handle._finish(status, reason)
         self._log.result(self.name, "execute", status.value, reason)
+
+    def _fail(self, handle: TrajectoryAction, code: str, message: str, measured: FloatArray) -> None:
+        """Record fault ``code``, end ``handle`` as FAILED with ``message`` and hold the ``measured`` positions."""
+        self._log.fault(self.name, code, message)
+        self._end(handle, ActionStatus.FAILED, message)
+        self._hold(measured)
 
     def _hold(self, positions: FloatArray) -> None:
         """Hold ``positions`` (J,) from now on."""

@@ -77,6 +77,7 @@ from numpy.typing import NDArray
 
 from ..camera_model import CameraIntrinsics
 from ..frames import invert
+from .native import native_stdout_silenced
 
 __all__ = [
     "EGL_MAX_SIZE",
@@ -274,7 +275,8 @@ class Renderer:
             raise ValueError(
                 f"pybullet client {client_id} already has bodies: create the EGL renderer before building the scene (the plugin renders only bodies created after it loads)"
             )
-        plugin_id = int(p.loadPlugin(path, "_eglRendererPlugin", physicsClientId=client_id))
+        with native_stdout_silenced():
+            plugin_id = int(p.loadPlugin(path, "_eglRendererPlugin", physicsClientId=client_id))
         if plugin_id < 0:
             return cls(client_id, "tiny", lighting=lighting, reason="the eglRenderer plugin failed to load")
         return cls(client_id, "egl", plugin_id, lighting, "the EGL plugin loaded", disable_egl_shadow_map(path))
@@ -345,7 +347,8 @@ class Renderer:
     def close(self) -> None:
         """Unload the EGL plugin (if any); the renderer cannot render afterwards. Idempotent."""
         if self._plugin_id is not None and p.isConnected(physicsClientId=self.client_id):
-            p.unloadPlugin(self._plugin_id, physicsClientId=self.client_id)
+            with native_stdout_silenced():
+                p.unloadPlugin(self._plugin_id, physicsClientId=self.client_id)
         self._plugin_id = None
         self.client_id = -1
 

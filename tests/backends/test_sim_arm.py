@@ -26,68 +26,15 @@ from clutterbt.backends.sim.arm import (
     check_trajectory,
     sample_dense,
 )
-from clutterbt.backends.sim.backend import SOLVER_ITERATIONS
-from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
 from clutterbt.backends.types import ActionStatus, JointTrajectory
 
+from tests.backends.simtools import DT, BareRig, load_robot, offset_ik, run_until_done, smooth_move
+
 Array = npt.NDArray[np.float64]
-DT = 1.0 / 240.0
-
-
-# ----------------------------------------------------------------------------------------------
-# Helpers: a smooth timed move, and a small Cartesian offset by damped least squares on the URDF FK
-
-
-def smooth_move(
-    names: Sequence[str], q0: Array, q1: Array, limits: dict[str, JointLimits] | object, scale: float = 0.8, rate: float = 100.0
-) -> JointTrajectory:
-    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
-    lims = dict(limits)  # type: ignore[call-overload]
-    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
-    duration = 0.05
-    for name, dj in zip(names, d, strict=True):
-        duration = max(
-            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
-        )
-    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
-    s = (1 - np.cos(math.pi * t / duration)) / 2
-    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
-    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
-    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
-
-
-def offset_ik(model: RobotModel, q: dict[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
-    """Joint positions (of ``names``) that move ``frame`` by ``dx`` (m, base frame) keeping its orientation."""
-    q = dict(q)
-    start = forward_kinematics(model, q, frame)
-    goal = start.copy()
-    goal[:3, 3] += np.asarray(dx)
-    for _ in range(50):
-        pose = forward_kinematics(model, q, frame)
-        rot = 0.5 * sum(np.cross(pose[:3, i], goal[:3, i]) for i in range(3))
-        err = np.concatenate([goal[:3, 3] - pose[:3, 3], rot])
-        if np.linalg.norm(err) < 1e-9:
-            break
-        jac = np.zeros((6, len(names)))
-        for i, n in enumerate(names):
-            dq = dict(q)
-            dq[n] += 1e-6
-            moved = forward_kinematics(model, dq, frame)
-            jac[:3, i] = (moved[:3, 3] - pose[:3, 3]) / 1e-6
-            r = moved[:3, :3] @ pose[:3, :3].T
-            jac[3:, i] = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2e-6
-        step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(6), err)
-        for i, n in enumerate(names):
-            q[n] += float(step[i])
-    return np.array([q[n] for n in names])
 
 
 @dataclass
-class Rig:
-    client: int
-    clock: SimClock
-    log: DeviceLog
-    robot: SimRobot
+class Rig(BareRig):
     arms: dict[str, SimArm]
 
     def step(self, n: int = 1) -> None:
@@ -100,20 +47,11 @@ class Rig:
                 a.post_step()
 
     def run(self, handle: ActionHandle, timeout: float = 20.0) -> None:
-        for _ in range(round(timeout / DT)):
-            if handle.status().done:
-                return
-            self.step()
-        raise AssertionError(f"still running after {timeout} s: {handle}")
+        run_until_done(handle, self.step, timeout)
 
 
 def make_rig(model: RobotModel) -> Rig:
-    client = p.connect(p.DIRECT)
-    p.setGravity(0, 0, -9.81, physicsClientId=client)
-    p.setPhysicsEngineParameter(fixedTimeStep=DT, numSolverIterations=SOLVER_ITERATIONS, deterministicOverlappingPairs=1, physicsClientId=client)
-    clock = SimClock(DT)
-    log = DeviceLog(clock.now)
-    robot = SimRobot.load(client, model, clock.now)
+    client, clock, log, robot = load_robot(model)
     return Rig(client, clock, log, robot, {name: SimArm(robot, group, clock, log) for name, group in model.arms.items()})
 
 

@@ -15,32 +15,15 @@ import numpy.typing as npt
 import pybullet as p
 import pytest
 from clutterbt.backends.protocols import RobotBackend
-from clutterbt.backends.robot_model import JointLimits
 from clutterbt.backends.sim.backend import HEAD_CAMERA, OVERHEAD_CAMERA, OVERHEAD_CAMERA_POSE, SimBackend, SimOptions
 from clutterbt.backends.sim.factory import create, parse_options
 from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
 from clutterbt.executive.backend import Backend, create_backend
 from clutterbt.executive.errors import UsageError
 
+from tests.backends.simtools import smooth_move, tool_offset_move
+
 Array = npt.NDArray[np.float64]
-
-
-def smooth_move(
-    names: Sequence[str], q0: Array, q1: Array, limits: dict[str, JointLimits] | object, scale: float = 0.8, rate: float = 100.0
-) -> JointTrajectory:
-    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
-    lims = dict(limits)  # type: ignore[call-overload]
-    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
-    duration = 0.05
-    for name, dj in zip(names, d, strict=True):
-        duration = max(
-            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
-        )
-    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
-    s = (1 - np.cos(math.pi * t / duration)) / 2
-    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
-    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
-    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
 
 
 class Recorder:
@@ -311,33 +294,6 @@ def test_close_is_idempotent_and_final() -> None:
 # Suction on the generated pile
 
 
-def offset_ik(model: Any, q: dict[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
-    """Joint positions (of ``names``) that move ``frame`` by ``dx`` (m, base frame) keeping its orientation."""
-    from clutterbt.backends.robot_model import forward_kinematics
-
-    q = dict(q)
-    goal = forward_kinematics(model, q, frame)
-    goal[:3, 3] += np.asarray(dx)
-    for _ in range(50):
-        pose = forward_kinematics(model, q, frame)
-        rot = 0.5 * sum(np.cross(pose[:3, i], goal[:3, i]) for i in range(3))
-        err = np.concatenate([goal[:3, 3] - pose[:3, 3], rot])
-        if np.linalg.norm(err) < 1e-9:
-            break
-        jac = np.zeros((6, len(names)))
-        for i, n in enumerate(names):
-            dq = dict(q)
-            dq[n] += 1e-6
-            moved = forward_kinematics(model, dq, frame)
-            jac[:3, i] = (moved[:3, 3] - pose[:3, 3]) / 1e-6
-            r = moved[:3, :3] @ pose[:3, :3].T
-            jac[3:, i] = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2e-6
-        step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(6), err)
-        for i, n in enumerate(names):
-            q[n] += float(step[i])
-    return np.array([q[n] for n in names])
-
-
 def _top_face(backend: SimBackend) -> tuple[int, Array] | None:
     """The highest block face of at least 30 x 30 mm that points up (within 8 deg): (body, centre)."""
     from clutterbt.backends import objectdb
@@ -369,10 +325,7 @@ def test_a_block_of_the_pile_is_sealed_on_and_lifted() -> None:
             assert suction is not None
 
             def move(dx: Sequence[float], arm: Any = arm, model: Any = model, backend: SimBackend = backend) -> None:
-                here = dict(model.home)
-                here.update(zip(arm.joint_names, arm.state().positions, strict=True))
-                goal = offset_ik(model, here, arm.joint_names, arm.tool_frame, dx)
-                handle = arm.execute(smooth_move(arm.joint_names, arm.state().positions, goal, arm.limits))
+                handle = arm.execute(tool_offset_move(arm, model, dx))
                 while not handle.status().done:
                     backend.advance(0.05)
                 assert handle.status() is ActionStatus.SUCCEEDED, handle.reason

@@ -17,10 +17,8 @@ import pytest
 from clutterbt.backends import objectdb
 from clutterbt.backends.frames import matrix_to_quaternion, pose_matrix
 from clutterbt.backends.protocols import Suction
-from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics, hiro_model
+from clutterbt.backends.robot_model import hiro_model
 from clutterbt.backends.sim.arm import SimArm
-from clutterbt.backends.sim.backend import SOLVER_ITERATIONS
-from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
 from clutterbt.backends.sim.suction import (
     ALIGNMENT_TOLERANCE_DEG,
     ATMOSPHERIC_KPA,
@@ -30,54 +28,12 @@ from clutterbt.backends.sim.suction import (
     SEALED_KPA,
     SimSuction,
 )
-from clutterbt.backends.types import ActionStatus, JointTrajectory
+from clutterbt.backends.types import ActionStatus
+
+from tests.backends.simtools import DT, BareRig, load_robot, tool_offset_move
 
 Array = npt.NDArray[np.float64]
-DT = 1.0 / 240.0
 DB = objectdb.load_blocks()
-
-
-def smooth_move(
-    names: Sequence[str], q0: Array, q1: Array, limits: dict[str, JointLimits] | object, scale: float = 0.8, rate: float = 100.0
-) -> JointTrajectory:
-    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
-    lims = dict(limits)  # type: ignore[call-overload]
-    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
-    duration = 0.05
-    for name, dj in zip(names, d, strict=True):
-        duration = max(
-            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
-        )
-    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
-    s = (1 - np.cos(math.pi * t / duration)) / 2
-    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
-    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
-    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
-
-
-def offset_ik(model: RobotModel, q: dict[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
-    """Joint positions (of ``names``) that move ``frame`` by ``dx`` (m, base frame) keeping its orientation."""
-    q = dict(q)
-    goal = forward_kinematics(model, q, frame)
-    goal[:3, 3] += np.asarray(dx)
-    for _ in range(50):
-        pose = forward_kinematics(model, q, frame)
-        rot = 0.5 * sum(np.cross(pose[:3, i], goal[:3, i]) for i in range(3))
-        err = np.concatenate([goal[:3, 3] - pose[:3, 3], rot])
-        if np.linalg.norm(err) < 1e-9:
-            break
-        jac = np.zeros((6, len(names)))
-        for i, n in enumerate(names):
-            dq = dict(q)
-            dq[n] += 1e-6
-            moved = forward_kinematics(model, dq, frame)
-            jac[:3, i] = (moved[:3, 3] - pose[:3, 3]) / 1e-6
-            r = moved[:3, :3] @ pose[:3, :3].T
-            jac[3:, i] = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2e-6
-        step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(6), err)
-        for i, n in enumerate(names):
-            q[n] += float(step[i])
-    return np.array([q[n] for n in names])
 
 
 def rot_x(deg: float) -> Array:
@@ -86,11 +42,7 @@ def rot_x(deg: float) -> Array:
 
 
 @dataclass
-class Rig:
-    client: int
-    clock: SimClock
-    log: DeviceLog
-    robot: SimRobot
+class Rig(BareRig):
     arm: SimArm
     blocks: dict[int, objectdb.ObjectModel]
     suction: SimSuction | None = None
@@ -137,11 +89,7 @@ class Rig:
 
     def move_tip(self, dx: Sequence[float]) -> None:
         """Move the nozzle's tip by ``dx`` (m, world) from where it is, keeping its orientation; wait for the end."""
-        model = self.robot.model
-        here = dict(model.home)
-        here.update(zip(self.arm.joint_names, self.arm.state().positions, strict=True))
-        q1 = offset_ik(model, here, self.arm.joint_names, self.arm.tool_frame, dx)
-        handle = self.arm.execute(smooth_move(self.arm.joint_names, self.arm.state().positions, q1, self.arm.limits))
+        handle = self.arm.execute(tool_offset_move(self.arm, self.robot.model, dx))
         for _ in range(round(10.0 / DT)):
             if handle.status().done:
                 break
@@ -154,13 +102,8 @@ class Rig:
 
 @pytest.fixture
 def rig() -> Iterator[Rig]:
-    client = p.connect(p.DIRECT)
-    p.setGravity(0, 0, -9.81, physicsClientId=client)
-    p.setPhysicsEngineParameter(fixedTimeStep=DT, numSolverIterations=SOLVER_ITERATIONS, deterministicOverlappingPairs=1, physicsClientId=client)
-    clock = SimClock(DT)
-    log = DeviceLog(clock.now)
     model = hiro_model()
-    robot = SimRobot.load(client, model, clock.now)
+    client, clock, log, robot = load_robot(model)
     yield Rig(client, clock, log, robot, SimArm(robot, model.arms["right"], clock, log), {})
     p.disconnect(physicsClientId=client)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import textwrap
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import py_trees
@@ -57,11 +57,7 @@ class Action(Node, register=False):
             self.journal.append("cancel" if new_status is Status.INVALID else new_status.name.lower())
 
 
-@pytest.fixture(autouse=True)
-def _clean_blackboard() -> Iterator[None]:
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+pytestmark = pytest.mark.usefixtures("clean_blackboard")  # every test starts and ends with an empty blackboard (conftest)
 
 
 @pytest.fixture
@@ -612,6 +608,16 @@ def _stop_at_tick_3(runner: Runner, tick: int) -> None:
         runner.request_stop("stop requested by the test")
 
 
+FIRST_THEN_WORK = """
+    root:
+      sequence:
+        name: Halter
+        memory: true
+        children:
+          - Success: {name: First}
+          - Action: {name: Work}
+"""
+
 HALTS = {
     "timeout": (
         """
@@ -662,28 +668,12 @@ HALTS = {
         "SUCCESS",
     ),
     "interrupted run": (
-        """
-        root:
-          sequence:
-            name: Halter
-            memory: true
-            children:
-              - Success: {name: First}
-              - Action: {name: Work}
-        """,
+        FIRST_THEN_WORK,
         {"on_tick": _stop_at_tick_3},
         "INTERRUPTED",
     ),
     "maximum run duration": (
-        """
-        root:
-          sequence:
-            name: Halter
-            memory: true
-            children:
-              - Success: {name: First}
-              - Action: {name: Work}
-        """,
+        FIRST_THEN_WORK,
         {"max_duration": 0.2},
         "TIMEOUT",
     ),

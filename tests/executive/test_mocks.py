@@ -5,10 +5,8 @@ from __future__ import annotations
 import math
 import textwrap
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
-import py_trees
 import pytest
 from clutterbt.executive import LoadedTree, MockRule, RunSettings, UsageError, VirtualClock, build_tree, load_tree
 from clutterbt.executive.runlog import read_events
@@ -38,11 +36,7 @@ PICK = """
 """
 
 
-@pytest.fixture(autouse=True)
-def _clean_blackboard() -> Iterator[None]:
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+pytestmark = pytest.mark.usefixtures("clean_blackboard")  # every test starts and ends with an empty blackboard (conftest)
 
 
 @pytest.fixture
@@ -50,6 +44,24 @@ def pick(tmp_path: Path) -> LoadedTree:
     path = tmp_path / "pick.yaml"
     path.write_text(textwrap.dedent(PICK), encoding="utf-8")
     return load_tree(path)
+
+
+RETRY = """
+    tree: retry
+    root:
+      retry:
+        name: Again
+        attempts: {attempts}
+        child:
+          Wait: {{name: Grasp, duration: 1}}
+"""
+
+
+def write_retry(tmp_path: Path, attempts: int) -> Path:
+    """``retry.yaml``: a retry of ``attempts`` around one Wait, ``/Again/Grasp``."""
+    path = tmp_path / "retry.yaml"
+    path.write_text(textwrap.dedent(RETRY.format(attempts=attempts)), encoding="utf-8")
+    return path
 
 
 # -- MockRule.parse ---------------------------------------------------------------------------------
@@ -164,19 +176,7 @@ def test_a_mock_returns_its_statuses_one_per_tick_the_last_repeating(pick: Loade
 
 
 def test_a_mock_script_carries_on_across_reentries(tmp_path: Path) -> None:
-    path = tmp_path / "retry.yaml"
-    path.write_text(
-        textwrap.dedent("""
-        tree: retry
-        root:
-          retry:
-            name: Again
-            attempts: 3
-            child:
-              Wait: {name: Grasp, duration: 1}
-        """),
-        encoding="utf-8",
-    )
+    path = write_retry(tmp_path, attempts=3)
     result, runner = run_tree(path, mocks=[MockRule.parse("/Again/Grasp=FAILURE,FAILURE,SUCCESS")])
     assert (result.outcome, result.ticks) == ("SUCCESS", 3)
     assert runner.actions["mock of Wait"] == 3
@@ -212,19 +212,7 @@ def test_the_delay_holds_each_status_back_on_the_run_clock(pick: LoadedTree) -> 
 
 
 def test_the_delay_applies_to_every_scripted_status(tmp_path: Path) -> None:
-    path = tmp_path / "retry.yaml"
-    path.write_text(
-        textwrap.dedent("""
-        tree: retry
-        root:
-          retry:
-            name: Again
-            attempts: 2
-            child:
-              Wait: {name: Grasp, duration: 1}
-        """),
-        encoding="utf-8",
-    )
+    path = write_retry(tmp_path, attempts=2)
     clock = VirtualClock()
     result, runner = run_tree(path, mocks=[MockRule.parse("/Again/Grasp=FAILURE,SUCCESS@0.5")], clock=clock)
     assert result.outcome == "SUCCESS"

@@ -5,10 +5,8 @@ from __future__ import annotations
 import re
 import shutil
 import textwrap
-from collections.abc import Iterator
 from pathlib import Path
 
-import py_trees
 import pytest
 from clutterbt.executive import build_tree, load_tree
 from clutterbt.executive.render import STATUS_FILL, RenderError, render_dot, render_to, to_dot
@@ -51,11 +49,7 @@ SUB = """
 """
 
 
-@pytest.fixture(autouse=True)
-def _clean_blackboard() -> Iterator[None]:
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+pytestmark = pytest.mark.usefixtures("clean_blackboard")  # every test starts and ends with an empty blackboard (conftest)
 
 
 @pytest.fixture

@@ -11,11 +11,9 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import py_trees
 import pytest
 from clutterbt.executive import MockRule, Node, NodeRegistry, Runner, RunResult, RunSettings, UsageError, VirtualClock, build_tree, load_tree
 from clutterbt.executive.replay import Replay
@@ -40,11 +38,7 @@ class Boom(Node, register=False):
         return Status.RUNNING
 
 
-@pytest.fixture(autouse=True)
-def _clean_blackboard() -> Iterator[None]:
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+pytestmark = pytest.mark.usefixtures("clean_blackboard")  # every test starts and ends with an empty blackboard (conftest)
 
 
 MIXED = """

@@ -11,11 +11,10 @@ import json
 import shutil
 import signal
 import textwrap
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import py_trees
 import pytest
 from clutterbt.executive import Node, NodeRegistry, Runner, RunResult, RunSettings, VirtualClock, WallClock, build_tree, load_tree
 from clutterbt.executive import runner as runner_module
@@ -83,11 +82,7 @@ class Needy(Node, register=False):
         return Status.SUCCESS
 
 
-@pytest.fixture(autouse=True)
-def _clean_blackboard() -> Iterator[None]:
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+pytestmark = pytest.mark.usefixtures("clean_blackboard")  # every test starts and ends with an empty blackboard (conftest)
 
 
 @pytest.fixture

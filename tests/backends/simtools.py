@@ -1,0 +1,117 @@
+"""Helpers shared by the simulator tests: a bare physics client, smooth timed moves and a small IK offset.
+
+Imported by the test modules as ``from tests.backends import simtools`` (pytest's importlib mode
+resolves ``tests.backends`` from the root directory as a namespace package).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import pybullet as p
+from clutterbt.backends.protocols import ActionHandle, Arm
+from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics
+from clutterbt.backends.sim.backend import SOLVER_ITERATIONS
+from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
+from clutterbt.backends.types import JointTrajectory
+
+Array = npt.NDArray[np.float64]
+DT = 1.0 / 240.0
+"""The physics step of the bare clients (s), the backend's own."""
+
+
+def bare_client() -> int:
+    """A new DIRECT pybullet client with gravity and the backend's step, solver and determinism settings."""
+    client = p.connect(p.DIRECT)
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.setPhysicsEngineParameter(fixedTimeStep=DT, numSolverIterations=SOLVER_ITERATIONS, deterministicOverlappingPairs=1, physicsClientId=client)
+    return int(client)
+
+
+@dataclass
+class BareRig:
+    """One robot in a bare client: what every device needs (test rigs add their devices as fields)."""
+
+    client: int
+    clock: SimClock
+    log: DeviceLog
+    robot: SimRobot
+
+
+def load_robot(model: RobotModel) -> tuple[int, SimClock, DeviceLog, SimRobot]:
+    """``model`` loaded at home into a new :func:`bare_client`, with a clock of ``DT`` steps and a device log on it."""
+    client = bare_client()
+    clock = SimClock(DT)
+    log = DeviceLog(clock.now)
+    robot = SimRobot.load(client, model, clock.now)
+    return client, clock, log, robot
+
+
+def run_until_done(handle: ActionHandle, step: Callable[[], None], timeout: float) -> None:
+    """Call ``step`` (one physics step of ``DT``) until ``handle`` is done; fail after ``timeout`` s of simulated time."""
+    for _ in range(round(timeout / DT)):
+        if handle.status().done:
+            return
+        step()
+    raise AssertionError(f"still running after {timeout} s: {handle}")
+
+
+def smooth_move(
+    names: Sequence[str], q0: Array, q1: Array, limits: Mapping[str, JointLimits], scale: float = 0.8, rate: float = 100.0
+) -> JointTrajectory:
+    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
+    lims = dict(limits)
+    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
+    duration = 0.05
+    for name, dj in zip(names, d, strict=True):
+        duration = max(
+            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
+        )
+    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
+    s = (1 - np.cos(math.pi * t / duration)) / 2
+    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
+    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
+    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
+
+
+def offset_ik(model: RobotModel, q: Mapping[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
+    """Joint positions (of ``names``) that move ``frame`` by ``dx`` (m, base frame) keeping its orientation.
+
+    Damped least squares on the URDF forward kinematics, starting from ``q`` (all joints).
+    """
+    q = dict(q)
+    goal = forward_kinematics(model, q, frame)
+    goal[:3, 3] += np.asarray(dx)
+    for _ in range(50):
+        pose = forward_kinematics(model, q, frame)
+        rot = 0.5 * sum(np.cross(pose[:3, i], goal[:3, i]) for i in range(3))
+        err = np.concatenate([goal[:3, 3] - pose[:3, 3], rot])
+        if np.linalg.norm(err) < 1e-9:
+            break
+        jac = np.zeros((6, len(names)))
+        for i, n in enumerate(names):
+            dq = dict(q)
+            dq[n] += 1e-6
+            moved = forward_kinematics(model, dq, frame)
+            jac[:3, i] = (moved[:3, 3] - pose[:3, 3]) / 1e-6
+            r = moved[:3, :3] @ pose[:3, :3].T
+            jac[3:, i] = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2e-6
+        step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(6), err)
+        for i, n in enumerate(names):
+            q[n] += float(step[i])
+    return np.array([q[n] for n in names])
+
+
+def tool_offset_move(arm: Arm, model: RobotModel, dx: Sequence[float]) -> JointTrajectory:
+    """A smooth move of ``arm`` from where it is that shifts its tool frame by ``dx`` (m, base frame), orientation kept.
+
+    Joints outside the arm stay at ``model.home`` for the IK.
+    """
+    here = dict(model.home)
+    here.update(zip(arm.joint_names, arm.state().positions, strict=True))
+    goal = offset_ik(model, here, arm.joint_names, arm.tool_frame, dx)
+    return smooth_move(arm.joint_names, arm.state().positions, goal, arm.limits)
