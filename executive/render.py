@@ -21,7 +21,7 @@ _COMPOSITE_STYLE = {
     "sequence": ("box", "→ "),
     "selector": ("octagon", "? "),
     "parallel": ("parallelogram", "⇉ "),
-    "guard": ("box", "⛨ "),
+    "guard": ("box", ""),  # its label says "guard"; the font has no guard glyph
 }
 
 
@@ -48,7 +48,7 @@ def to_dot(shape: Sequence[ShapeNode], statuses: Mapping[str, str] | None = None
         elif node.kind == "decorator":
             shape_name, prefix = "ellipse", ""
         elif node.kind == "subtree":
-            shape_name, prefix = "folder", "⧉ "
+            shape_name, prefix = "folder", ""  # the folder shape marks it; fonts lack a subtree glyph
         else:
             shape_name, prefix = "box", ""
         label = f"{prefix}{node.name}"

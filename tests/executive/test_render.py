@@ -101,8 +101,8 @@ def test_dot_draws_each_kind_with_its_own_shape_and_prefix(shape: list[ShapeNode
     assert nodes["→ Main"]["shape"] == "box"
     assert nodes["? Pick"]["shape"] == "octagon"
     assert nodes["⇉ Both"]["shape"] == "parallelogram"
-    assert nodes["⧉ Fetch"]["shape"] == "folder"
-    assert any(label.startswith("⛨ Safe") for label in nodes), "a guard is drawn as the composite it is"
+    assert nodes["Fetch"]["shape"] == "folder"
+    assert any(label.startswith("Safe") and label.endswith("guard") for label in nodes), "a guard is drawn as the composite it is, named as one"
     leaf = next(v for k, v in nodes.items() if k.startswith("Ok"))
     assert (leaf["shape"], leaf["style"]) == ("box", "filled,rounded")
     mocked = next(v for k, v in nodes.items() if k.startswith("Inverter"))
@@ -125,7 +125,7 @@ def test_dot_fills_nodes_by_status_and_white_without_statuses(shape: list[ShapeN
     assert nodes["→ Main"]["fill"] == STATUS_FILL["RUNNING"]
     assert nodes["? Pick"]["fill"] == STATUS_FILL["SUCCESS"]
     assert nodes["⇉ Both"]["fill"] == STATUS_FILL["FAILURE"]
-    assert nodes["⧉ Fetch"]["fill"] == STATUS_FILL["INVALID"], "a node without a status has not run"
+    assert nodes["Fetch"]["fill"] == STATUS_FILL["INVALID"], "a node without a status has not run"
     assert {v["fill"] for v in dot_nodes(to_dot(shape)).values()} == {"#ffffff"}
 
 
