@@ -98,13 +98,6 @@ class BuiltTree:
                 return behaviour
         raise KeyError(f"no node at {path}; paths: {', '.join(p for p, _ in self.nodes)}")
 
-    def path_of(self, behaviour: py_trees.behaviour.Behaviour) -> str | None:
-        """The path of ``behaviour``, or ``None`` when it is not in this tree."""
-        for path, candidate in self.nodes:
-            if candidate is behaviour:
-                return path
-        return None
-
 
 def literal_key(path: str, port: str) -> str:
     """The private blackboard key holding a literal port value of the node at ``path``."""

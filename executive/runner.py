@@ -9,7 +9,6 @@ action) and the run still writes its log, summary and diagrams.
 
 from __future__ import annotations
 
-import dataclasses
 import datetime as dt
 import json
 import signal
@@ -371,11 +370,3 @@ def default_clock(kind: str) -> Clock:
     if kind == "wall":
         return WallClock()
     raise ValueError(f"unknown clock '{kind}': use wall or virtual")
-
-
-def as_dict(result: RunResult) -> dict[str, Any]:
-    """``result`` as JSON-able data."""
-    data = dataclasses.asdict(result)
-    data["out_dir"] = str(result.out_dir) if result.out_dir else None
-    data["exit_code"] = result.exit_code
-    return data

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -51,17 +50,6 @@ class Benchmark(Protocol):
 def median(values: Sequence[float]) -> float:
     """The median of ``values`` (which must not be empty)."""
     return float(statistics.median(values))
-
-
-def time_call(fn: Callable[[], object], repeats: int, inner: int = 1) -> list[float]:
-    """Seconds per call of ``fn``, measured ``repeats`` times over ``inner`` calls each."""
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(inner):
-            fn()
-        samples.append((time.perf_counter() - start) / inner)
-    return samples
 
 
 @contextmanager
