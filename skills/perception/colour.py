@@ -1,0 +1,159 @@
+"""Container masking and HSV colour clustering (paper A, Sec. III-B, first step).
+
+Pure functions of an :class:`~clutterbt.backends.types.RGBDFrame`; nothing here reads the simulator.
+
+- :func:`container_mask`: the depth pixels whose world points lie inside the known container
+  (:data:`clutterbt.backends.workspace.BIN`), minus the container's own inner surface and the table.
+- :func:`colour_clusters`: those pixels split by the nearest database colour in hue.
+
+Thresholds (documented defaults, all keyword arguments):
+
+- ``margin_m = 0.005``: slack of the container volume test (``BinGeometry.contains``), m.
+- ``surface_clearance_m = 0.004``: points within this height of the bin's inner surface are the bin
+  itself (sensor noise is ~1.6 mm at the head camera's 0.6-0.7 m, quantised to 1 mm), m.
+- ``table_clearance_m = 0.005``: points below this height are the table, m.
+- ``min_saturation = 0.35``: pixels less saturated are grey (the off-white bin, specular highlights);
+  the blocks' colours have saturation 0.75-0.92, the bin's pixels below 0.2.
+- ``min_value = 0.15``: darker pixels are shadows, whose hue is unreliable.
+- ``max_hue_distance_deg = 25``: farther than this from every database hue is no colour; the
+  database's hues (0, 51, 132, 223, 281 degrees) are at least 51 degrees apart.
+- ``opening_px = 3``: side of the elliptical structuring element of each colour mask's opening
+  (removes speckle and one-pixel seams between colours).
+- ``min_pixels = 20``: colour masks with fewer pixels after the opening are dropped.
+"""
+
+from __future__ import annotations
+
+import colorsys
+from collections.abc import Mapping
+
+import cv2
+import numpy as np
+from clutterbt.backends.types import RGBDFrame
+from clutterbt.backends.workspace import BIN, BinGeometry
+from numpy.typing import NDArray
+
+from .types import ColourCluster
+
+__all__ = ["colour_clusters", "container_mask", "database_hues", "rgb_on_depth"]
+
+RGB = tuple[float, float, float]
+
+
+def container_mask(
+    frame: RGBDFrame,
+    bin: BinGeometry = BIN,
+    *,
+    margin_m: float = 0.005,
+    surface_clearance_m: float = 0.004,
+    table_clearance_m: float = 0.005,
+) -> NDArray[np.bool_]:
+    """The (H, W) bool mask of valid-depth pixels that see the container's contents.
+
+    A pixel qualifies when its world point (``frame.points_world()``) lies inside the bowl
+    (``bin.contains(point, margin_m)``), more than ``surface_clearance_m`` above the bowl's inner
+    surface below it (so the bowl itself is excluded; points outside the rim circle, where the
+    surface is undefined, are excluded too) and more than ``table_clearance_m`` above the table
+    (z = 0). An all-invalid depth image gives an all-False mask.
+    """
+    h, w = frame.depth.shape
+    out = np.zeros((h, w), dtype=bool)
+    points, valid = frame.points_world()
+    if points.shape[0] == 0:
+        return out
+    inside = bin.contains(points, margin=margin_m)
+    surface = bin.inner_surface_z(points[:, :2])
+    with np.errstate(invalid="ignore"):
+        above = points[:, 2] > surface + surface_clearance_m
+    keep = inside & above & (points[:, 2] > table_clearance_m)
+    out[valid] = keep
+    return out
+
+
+def database_hues(colours: Mapping[str, RGB]) -> dict[str, float]:
+    """Hue in degrees [0, 360) of each database colour (RGB in [0, 1]), by name."""
+    return {name: colorsys.rgb_to_hsv(*rgb)[0] * 360.0 for name, rgb in colours.items()}
+
+
+def rgb_on_depth(frame: RGBDFrame) -> NDArray[np.uint8]:
+    """The colour image resampled onto the depth image's pixels, uint8 (H, W, 3).
+
+    Registered frames return ``frame.rgb`` itself. Otherwise colour and depth share the optical
+    centre (see :class:`RGBDFrame`), so depth pixel ``x`` maps to colour pixel
+    ``K_rgb K_depth^-1 x`` (nearest neighbour; pixels mapping outside the colour image are black).
+    """
+    if frame.registered or frame.rgb_intrinsics is None:
+        return frame.rgb
+    rays = frame.intrinsics.rays()
+    k = frame.rgb_intrinsics
+    map_x = (k.fx * rays[..., 0] + k.cx).astype(np.float32)
+    map_y = (k.fy * rays[..., 1] + k.cy).astype(np.float32)
+    out: NDArray[np.uint8] = np.asarray(
+        cv2.remap(frame.rgb, map_x, map_y, cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT, borderValue=0), dtype=np.uint8
+    )
+    return out
+
+
+def colour_clusters(
+    frame: RGBDFrame,
+    mask: NDArray[np.bool_],
+    colours: Mapping[str, RGB],
+    *,
+    min_saturation: float = 0.35,
+    min_value: float = 0.15,
+    max_hue_distance_deg: float = 25.0,
+    opening_px: int = 3,
+    min_pixels: int = 20,
+) -> list[ColourCluster]:
+    """Split the ``mask`` (H, W) pixels by the nearest database colour in hue.
+
+    Args:
+        frame: the capture (colour resampled onto the depth pixels when not registered).
+        mask: (H, W) bool, the pixels to cluster (usually :func:`container_mask`); pixels with
+            invalid depth are never clustered.
+        colours: database colour name -> RGB in [0, 1] (``load_blocks().colours``).
+        min_saturation: in [0, 1]; less saturated pixels are rejected (grey).
+        min_value: in [0, 1]; darker pixels are rejected (shadows).
+        max_hue_distance_deg: the largest circular hue distance to the nearest colour, degrees.
+        opening_px: structuring element size of the per-colour morphological opening (<= 1: none).
+        min_pixels: smallest cluster kept (after the opening), pixels.
+
+    Returns:
+        One :class:`ColourCluster` per colour present, in the order of ``colours``; its
+        ``hue_deg`` is the circular median hue of its pixels, in [0, 360).
+    """
+    depth_valid = np.isfinite(frame.depth)
+    mask = np.asarray(mask, dtype=bool) & depth_valid
+    if not mask.any() or not colours:
+        return []
+    rgb = rgb_on_depth(frame)
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)  # uint8: H in [0, 180) (degrees / 2), S and V in [0, 255]
+    rows, cols = np.nonzero(mask)
+    pix = hsv[rows, cols].astype(np.float32)
+    hue = pix[:, 0] * 2.0
+    ok = (pix[:, 1] >= min_saturation * 255.0) & (pix[:, 2] >= min_value * 255.0)
+    names = list(colours)
+    hues = database_hues(colours)
+    centres = np.array([hues[n] for n in names], dtype=np.float32)
+    diff = (hue[:, None] - centres[None, :] + 180.0) % 360.0 - 180.0  # signed, in [-180, 180)
+    nearest = np.argmin(np.abs(diff), axis=1)
+    signed = diff[np.arange(len(hue)), nearest]
+    ok &= np.abs(signed) <= max_hue_distance_deg
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (opening_px, opening_px)) if opening_px > 1 else None
+    clusters: list[ColourCluster] = []
+    for index, name in enumerate(names):
+        sel = ok & (nearest == index)
+        if np.count_nonzero(sel) < min_pixels:
+            continue
+        image = np.zeros(mask.shape, dtype=np.uint8)
+        image[rows[sel], cols[sel]] = 1
+        if kernel is not None:
+            image = np.asarray(cv2.morphologyEx(image, cv2.MORPH_OPEN, kernel), dtype=np.uint8)
+        cluster_mask = (image > 0) & depth_valid
+        if np.count_nonzero(cluster_mask) < min_pixels:
+            continue
+        kept = cluster_mask[rows[sel], cols[sel]]
+        offsets = signed[sel][kept] if kept.any() else signed[sel]
+        median = (float(centres[index]) + float(np.median(offsets))) % 360.0
+        clusters.append(ColourCluster(colour=name, mask=cluster_mask, hue_deg=median))
+    return clusters

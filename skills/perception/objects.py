@@ -1,0 +1,289 @@
+"""Paper A's clustering of identified surfaces into objects, and each object's pose and extent (Sec. III-C).
+
+The paper joins neighbouring surfaces into one object "if they are close enough (< 10 mm) to each
+other and their relative angle is small enough (< 90 deg)". Two surfaces are joined here when
+(:func:`surfaces_join`):
+
+1. they have the same colour;
+2. the minimum 3-D distance between their point sets is < ``max_gap_mm`` (10 mm; a
+   :class:`scipy.spatial.cKDTree` query);
+3. the angle between their outward normals at the closest pair of points (a cylinder's normal at
+   that point: radial, away from its axis) is <= ``max_angle_deg + angle_tol_deg`` (90 + 10 deg);
+4. they form a *convex* corner: neither surface's points lie in front of the other's tangent plane
+   (at the nearest point) by more than ``convex_tol_mm`` (5 mm; tested on the 90th percentile of
+   the signed distances, so a few noisy points do not decide).
+
+**The angle rule.** Adjacent faces of a box have normals exactly 90 deg apart, so the literal
+"< 90 deg between normals" would split every block into faces by a coin toss of the estimation
+noise; the paper's blocks are clustered into objects (Fig. 10), so its "relative angle" must accept
+a convex box corner. Read as the angle between normals, what "< 90" rejects is pairs whose normals
+point *against* each other: faces facing each other (two blocks side by side, their inner faces
+seen into the gap, normals 180 deg apart) or back to back. We keep the paper's 90 deg as the nominal
+bound and add a tolerance for estimation noise (``angle_tol_deg``), and add the convexity test,
+which is what actually tells "two faces of one convex block" (each face lies behind the other's
+plane) from "two touching blocks" (a concave corner: a block's side face standing on another's top,
+a small block stacked on a large one, a tall block next to a short one — one surface lies in front
+of the other's plane). Faces of one convex block always pass both tests; facing faces of two
+blocks fail the angle test; faces meeting in a concave corner fail the convexity test.
+
+**What the rule cannot do.** Two touching blocks of the same colour whose visible faces are
+co-planar (tops of equal-height blocks side by side, gap < 10 mm) form a flat, convex pair and are
+joined, as with the paper's rule; only the later identification (sizes) can notice. Faces of a
+convex object whose normals differ by more than 100 deg (a triangular prism's two slanted faces,
+120 deg apart) are not joined by default; raise ``max_angle_deg`` for such a database.
+
+Joining is transitive: union-find over all joined pairs, so chains of surfaces become one object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from .occlusion import cylinder_axis_point
+from .types import DetectedSurface, FloatArray, SurfaceIdentity
+
+DEFAULT_MAX_GAP_MM = 10.0
+DEFAULT_MAX_ANGLE_DEG = 90.0
+DEFAULT_ANGLE_TOL_DEG = 10.0
+DEFAULT_CONVEX_TOL_MM = 5.0
+_CONVEX_PERCENTILE = 90.0
+
+
+def cluster_surfaces(
+    identities: Sequence[SurfaceIdentity],
+    max_gap_mm: float = DEFAULT_MAX_GAP_MM,
+    max_angle_deg: float = DEFAULT_MAX_ANGLE_DEG,
+    *,
+    angle_tol_deg: float = DEFAULT_ANGLE_TOL_DEG,
+    convex_tol_mm: float = DEFAULT_CONVEX_TOL_MM,
+) -> list[list[SurfaceIdentity]]:
+    """Group identified surfaces into objects (Sec. III-C; the rule is the module's).
+
+    Args:
+        identities: the frame's identified surfaces (points in the world, m).
+        max_gap_mm: surfaces closer than this (minimum point-to-point distance, mm) may join.
+        max_angle_deg: nominal bound on the angle between their normals at the closest points, deg.
+        angle_tol_deg: tolerance added to ``max_angle_deg`` for normal-estimation noise, deg.
+        convex_tol_mm: how far one surface may lie in front of the other's tangent plane, mm.
+
+    Returns:
+        The objects, each a list of its surfaces in input order; objects ordered by their first
+        surface's input position. Every input surface is in exactly one object.
+    """
+    n = len(identities)
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    trees = [_tree(identity.surface) for identity in identities]
+    for i in range(n):
+        for j in range(i + 1, n):
+            if find(i) == find(j):
+                continue
+            if surfaces_join(
+                identities[i].surface,
+                identities[j].surface,
+                max_gap_mm,
+                max_angle_deg,
+                angle_tol_deg=angle_tol_deg,
+                convex_tol_mm=convex_tol_mm,
+                trees=(trees[i], trees[j]),
+            ):
+                parent[max(find(i), find(j))] = min(find(i), find(j))
+    groups: dict[int, list[SurfaceIdentity]] = {}
+    for i, identity in enumerate(identities):
+        groups.setdefault(find(i), []).append(identity)
+    return [groups[root] for root in sorted(groups)]
+
+
+def surfaces_join(
+    a: DetectedSurface,
+    b: DetectedSurface,
+    max_gap_mm: float = DEFAULT_MAX_GAP_MM,
+    max_angle_deg: float = DEFAULT_MAX_ANGLE_DEG,
+    *,
+    angle_tol_deg: float = DEFAULT_ANGLE_TOL_DEG,
+    convex_tol_mm: float = DEFAULT_CONVEX_TOL_MM,
+    trees: tuple[cKDTree | None, cKDTree | None] | None = None,
+) -> bool:
+    """Whether two surfaces belong to one object: same colour, close, angle within bound, convex corner (see the module).
+
+    Arguments as for :func:`cluster_surfaces`; ``trees`` optionally passes KD-trees of ``a``'s and
+    ``b``'s points already built (as :func:`cluster_surfaces` does, to build each once).
+    """
+    if a.colour != b.colour:
+        return False
+    pa, pb = _points(a), _points(b)
+    if len(pa) == 0 or len(pb) == 0:
+        return False
+    tree_a, tree_b = trees if trees is not None else (_tree(a), _tree(b))
+    if tree_a is None or tree_b is None:
+        return False
+    gap = max_gap_mm / 1000.0
+    distances, nearest_in_b = tree_b.query(pa, k=1, distance_upper_bound=gap)
+    i = int(np.argmin(distances))
+    if not np.isfinite(distances[i]) or distances[i] >= gap:
+        return False
+    closest_a, closest_b = pa[i], pb[int(nearest_in_b[i])]
+    cos_angle = float(np.clip(_normal_at(a, closest_a[None])[0] @ _normal_at(b, closest_b[None])[0], -1.0, 1.0))
+    if np.degrees(np.arccos(cos_angle)) > max_angle_deg + angle_tol_deg:
+        return False
+    tol = convex_tol_mm / 1000.0
+    return _in_front(a, pa, tree_a, pb) <= tol and _in_front(b, pb, tree_b, pa) <= tol
+
+
+def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) -> tuple[FloatArray, FloatArray]:
+    """An object's pose and size from its surfaces' points.
+
+    The pose (4, 4), in the world: origin at the centroid of all the object's points; z along the
+    outward normal (at its centroid) of the largest surface (largest by the area of its points'
+    convex hull in its plane, or unrolled for a cylinder); x along that surface's principal in-plane
+    direction — the longer side of the minimum-area rectangle around its points projected on the
+    plane orthogonal to z (exact for a rectangular face, and well defined for a square one, where a
+    PCA direction is not), signed so its largest world component is positive; y = z x x.
+
+    The extent (3,), m: max - min of all the object's points along the pose's x, y, z (the origin is
+    the centroid, not necessarily the middle of the extent).
+
+    Raises:
+        ValueError: no surfaces, or no points.
+    """
+    detected = [s.surface if isinstance(s, SurfaceIdentity) else s for s in surfaces]
+    if not detected:
+        raise ValueError("an object needs at least one surface")
+    points = np.concatenate([_points(s) for s in detected], axis=0)
+    if len(points) == 0:
+        raise ValueError("the object's surfaces have no points")
+    largest = max(detected, key=_area)
+    z = _unit(_normal_at(largest, np.asarray(largest.centroid, dtype=np.float64)[None])[0])
+    e1, e2 = _plane_basis(z)
+    own = _points(largest)
+    source = own if len(own) >= 3 else points
+    coords = np.stack([source @ e1, source @ e2], axis=1)
+    direction = _min_area_rectangle_direction(coords)
+    x = _unit(direction[0] * e1 + direction[1] * e2)
+    if x[int(np.argmax(np.abs(x)))] < 0:
+        x = -x
+    y = np.cross(z, x)
+    rotation = np.stack([x, y, z], axis=1)
+    pose = np.eye(4)
+    pose[:3, :3] = rotation
+    pose[:3, 3] = points.mean(axis=0)
+    local = points @ rotation
+    extent: FloatArray = local.max(axis=0) - local.min(axis=0)
+    return pose, extent
+
+
+# --- helpers --------------------------------------------------------------------------------------
+
+
+def _points(surface: DetectedSurface) -> FloatArray:
+    """The surface's points (N, 3), world, m, finite only."""
+    pts = np.asarray(surface.points, dtype=np.float64).reshape(-1, 3)
+    finite: FloatArray = pts[np.all(np.isfinite(pts), axis=1)]
+    return finite
+
+
+def _tree(surface: DetectedSurface) -> cKDTree | None:
+    """A KD-tree of the surface's points (None when it has none)."""
+    pts = _points(surface)
+    return cKDTree(pts) if len(pts) else None
+
+
+def _normal_at(surface: DetectedSurface, points: FloatArray) -> FloatArray:
+    """Unit outward normals (N, 3) of the surface at (near) ``points`` (N, 3): a plane's normal, a cylinder's radial direction."""
+    normal = _unit(np.asarray(surface.normal, dtype=np.float64))
+    if surface.kind != "cylinder" or surface.axis is None or surface.radius is None:
+        return np.repeat(normal[None], len(points), axis=0)
+    axis = _unit(np.asarray(surface.axis, dtype=np.float64))
+    rel = points - cylinder_axis_point(surface)
+    radial = rel - (rel @ axis)[:, None] * axis
+    norms = np.linalg.norm(radial, axis=1, keepdims=True)
+    out: FloatArray = np.where(norms > 1e-9, radial / np.maximum(norms, 1e-12), normal)
+    return out
+
+
+def _in_front(own: DetectedSurface, own_points: FloatArray, own_tree: cKDTree, other_points: FloatArray) -> float:
+    """How far ``other_points`` (M, 3) lie in front of ``own``'s tangent planes at their nearest own points, m.
+
+    The 90th percentile of the signed distances (positive: on the outward side); <= 0 for the other
+    faces of a convex object.
+    """
+    if len(other_points) == 0:
+        return 0.0
+    _, nearest = own_tree.query(other_points, k=1)
+    anchors = own_points[np.asarray(nearest, dtype=np.int64)]
+    normals = _normal_at(own, anchors)
+    signed = np.einsum("ij,ij->i", other_points - anchors, normals)
+    return float(np.percentile(signed, _CONVEX_PERCENTILE))
+
+
+def _area(surface: DetectedSurface) -> float:
+    """The area of the surface's points' convex hull in its plane (unrolled for a cylinder), m^2; point count as a fallback."""
+    pts = _points(surface)
+    if len(pts) < 3:
+        return 0.0
+    if surface.kind == "cylinder" and surface.axis is not None and surface.radius is not None:
+        axis = _unit(np.asarray(surface.axis, dtype=np.float64))
+        normal = np.asarray(surface.normal, dtype=np.float64)
+        c1 = _unit(normal - (normal @ axis) * axis)
+        c2 = np.cross(axis, c1)
+        rel = pts - cylinder_axis_point(surface)
+        coords = np.stack([rel @ axis, float(surface.radius) * np.arctan2(rel @ c2, rel @ c1)], axis=1)
+    else:
+        e1, e2 = _plane_basis(_unit(np.asarray(surface.normal, dtype=np.float64)))
+        coords = np.stack([pts @ e1, pts @ e2], axis=1)
+    try:
+        return float(ConvexHull(coords).volume)
+    except (QhullError, ValueError):
+        return 1e-12 * len(pts)
+
+
+def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
+    """Unit 2-D direction (2,) of the longer side of the minimum-area rectangle around ``coords`` (N, 2)."""
+    try:
+        hull = coords[ConvexHull(coords).vertices]
+    except (QhullError, ValueError):
+        centred = coords - coords.mean(axis=0)
+        _, _, vt = np.linalg.svd(centred, full_matrices=False)
+        first: FloatArray = vt[0]
+        return first
+    edges = np.roll(hull, -1, axis=0) - hull
+    lengths = np.linalg.norm(edges, axis=1)
+    edges, lengths = edges[lengths > 1e-12], lengths[lengths > 1e-12]
+    best: tuple[float, FloatArray] | None = None
+    for edge, length in zip(edges, lengths, strict=True):
+        u = edge / length
+        v = np.array([-u[1], u[0]])
+        su, sv = hull @ u, hull @ v
+        wu, wv = float(su.max() - su.min()), float(sv.max() - sv.min())
+        area = wu * wv
+        if best is None or area < best[0] - 1e-15:
+            best = (area, u if wu >= wv else v)
+    if best is None:
+        return np.array([1.0, 0.0])
+    return best[1]
+
+
+def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = _unit(np.cross(helper, normal))
+    e2 = np.cross(normal, e1)
+    return e1, e2
+
+
+def _unit(vector: FloatArray) -> FloatArray:
+    """``vector`` scaled to unit length (ValueError when it is zero)."""
+    norm = float(np.linalg.norm(vector))
+    if norm < 1e-12:
+        raise ValueError("zero-length direction")
+    unit: FloatArray = vector / norm
+    return unit
