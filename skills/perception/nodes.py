@@ -1,0 +1,113 @@
+"""Behaviour-tree node types for paper A's perception: ``Perceive`` and ``TargetFound``.
+
+Thin wrappers: ``Perceive`` captures a frame from a backend camera and runs
+:func:`.pipeline.estimate_scene`; ``TargetFound`` reads a :class:`SceneEstimate` and decides
+whether the target is found (Sec. IV-A: the best candidate's probability passes a threshold, 0.9).
+Registered through the ``clutterbt.nodes`` entry point (:func:`register`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from clutterbt.executive.node import Node
+from clutterbt.executive.registry import NodeRegistry
+from py_trees.common import Status
+from py_trees.ports import PortInformation
+
+from .pipeline import PerceptionError, estimate_scene
+from .types import ObjectEstimate, SceneEstimate
+
+__all__ = ["Perceive", "TargetFound", "register"]
+
+
+class Perceive(Node):
+    """Captures a frame from the backend's `camera` and writes the estimated `scene` (paper A, Sec. III).
+
+    Runs :func:`~clutterbt.skills.perception.pipeline.estimate_scene` with `method` (``proposed``
+    or ``no_occlusion_aware``) in one tick (capture is immediate). FAILURE, with the reason as
+    feedback, for an unknown camera or a frame perception cannot use.
+    """
+
+    INPUT_PORTS = {
+        "camera": PortInformation(str, required=False, default_value="head", description="name of the backend camera"),
+        "method": PortInformation(str, required=False, default_value="proposed", description="proposed | no_occlusion_aware"),
+    }
+    OUTPUT_PORTS = {
+        "scene": PortInformation(SceneEstimate, description="objects with P(model), surfaces, container cloud (world, m)"),
+    }
+
+    def update(self) -> Status:
+        name = str(self.get_input("camera"))
+        cameras: Mapping[str, Any] = self.backend.cameras
+        if name not in cameras:
+            return self.fail(f"unknown camera '{name}': the backend has {', '.join(sorted(cameras)) or 'none'}")
+        frame = cameras[name].capture()
+        try:
+            scene = estimate_scene(frame, method=str(self.get_input("method")))
+        except PerceptionError as error:
+            return self.fail(f"perception failed: {error}")
+        self.set_output("scene", scene)
+        self.feedback_message = f"{len(scene.objects)} objects, {len(scene.cloud)} points"
+        return Status.SUCCESS
+
+
+def best_candidate(scene: SceneEstimate, model: int, colour: str | None = None) -> tuple[ObjectEstimate | None, float]:
+    """The object most probably of object model ``model`` (among those of ``colour``, if given) and that probability."""
+    best: ObjectEstimate | None = None
+    best_p = 0.0
+    for obj in scene.objects:
+        if colour is not None and obj.colour != colour:
+            continue
+        p = obj.probabilities.get(model, 0.0)
+        if best is None or p > best_p:
+            best, best_p = obj, p
+    return best, best_p
+
+
+class TargetFound(Node):
+    """Succeeds when the `scene` holds the `target` with probability at least `threshold` (paper A, Sec. IV-A).
+
+    `target` is a mapping like ``{model: 4, colour: yellow}`` (colour optional): the object model id
+    and the colour it must have. Writes the best `candidate` and its `probability` on SUCCESS;
+    FAILURE otherwise, with the best probability in the feedback.
+    """
+
+    INPUT_PORTS = {
+        "scene": PortInformation(SceneEstimate, description="the perceived scene"),
+        "target": PortInformation(dict, description="{model: object model id, colour: name (optional)}"),
+        "threshold": PortInformation(float, required=False, default_value=0.9, description="least P(target) to count as found"),
+    }
+    OUTPUT_PORTS = {
+        "candidate": PortInformation(ObjectEstimate, description="the object most probably the target"),
+        "probability": PortInformation(float, description="its probability of being the target model"),
+    }
+
+    def update(self) -> Status:
+        scene: SceneEstimate = self.get_input("scene")
+        target: Mapping[str, Any] = self.get_input("target")
+        threshold = float(self.get_input("threshold"))
+        if "model" not in target:
+            return self.fail(f"target {dict(target)} has no 'model'")
+        try:
+            model = int(target["model"])
+        except (TypeError, ValueError):
+            return self.fail(f"target model {target['model']!r} is not an object model id")
+        colour = target.get("colour")
+        what = f"model {model}" + (f" ({colour})" if colour is not None else "")
+        candidate, probability = best_candidate(scene, model, None if colour is None else str(colour))
+        if candidate is None:
+            return self.fail(f"{what} not found: no candidate object (best probability 0)")
+        if probability < threshold:
+            return self.fail(f"{what} not found: best probability {probability:.3f} < {threshold:g}")
+        self.set_output("candidate", candidate)
+        self.set_output("probability", probability)
+        self.feedback_message = f"{what} found: object {candidate.id}, probability {probability:.3f}"
+        return Status.SUCCESS
+
+
+def register(registry: NodeRegistry) -> None:
+    """Entry point of ``clutterbt.nodes``: the perception node types."""
+    registry.register(Perceive)
+    registry.register(TargetFound)
