@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from .types import ColourCluster
 
-__all__ = ["colour_clusters", "container_mask", "database_hues", "rgb_on_depth"]
+__all__ = ["colour_clusters", "container_mask", "database_hues", "rgb_on_depth", "valid_world_points"]
 
 RGB = tuple[float, float, float]
 
@@ -47,6 +47,7 @@ def container_mask(
     margin_m: float = 0.005,
     surface_clearance_m: float = 0.004,
     table_clearance_m: float = 0.005,
+    world: tuple[NDArray[np.float64], NDArray[np.bool_]] | None = None,
 ) -> NDArray[np.bool_]:
     """The (H, W) bool mask of valid-depth pixels that see the container's contents.
 
@@ -54,20 +55,48 @@ def container_mask(
     (``bin.contains(point, margin_m)``), more than ``surface_clearance_m`` above the bowl's inner
     surface below it (so the bowl itself is excluded; points outside the rim circle, where the
     surface is undefined, are excluded too) and more than ``table_clearance_m`` above the table
-    (z = 0). An all-invalid depth image gives an all-False mask.
+    (z = 0). An all-invalid depth image gives an all-False mask. ``world`` optionally passes
+    :func:`valid_world_points` of the frame already computed.
     """
     h, w = frame.depth.shape
     out = np.zeros((h, w), dtype=bool)
-    points, valid = frame.points_world()
+    points, valid = valid_world_points(frame) if world is None else world
     if points.shape[0] == 0:
         return out
-    inside = bin.contains(points, margin=margin_m)
-    surface = bin.inner_surface_z(points[:, :2])
+    # Cheap bounding-box pre-test first (a superset of ``bin.contains``: inside the sphere of
+    # radius + margin and between bottom - margin and rim + margin), then the exact tests on those.
+    centre = bin.sphere_center
+    reach = bin.radius + margin_m
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    cand = np.flatnonzero(
+        (np.abs(x - centre[0]) <= reach)
+        & (np.abs(y - centre[1]) <= reach)
+        & (z <= bin.rim_z + margin_m)
+        & (z >= bin.bottom_z - margin_m)
+        & (z > table_clearance_m)
+    )
+    sub = points[cand]
+    inside = bin.contains(sub, margin=margin_m)
+    surface = bin.inner_surface_z(sub[:, :2])
     with np.errstate(invalid="ignore"):
-        above = points[:, 2] > surface + surface_clearance_m
-    keep = inside & above & (points[:, 2] > table_clearance_m)
+        above = sub[:, 2] > surface + surface_clearance_m
+    keep = np.zeros(points.shape[0], dtype=bool)
+    keep[cand] = inside & above
     out[valid] = keep
     return out
+
+
+def valid_world_points(frame: RGBDFrame) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """``frame.points_world()`` (valid points (N, 3), world, m, and their (H, W) mask), computed on the valid pixels only."""
+    depth = np.asarray(frame.depth, dtype=np.float64)
+    valid = np.isfinite(depth)
+    rows, cols = np.nonzero(valid)
+    k = frame.intrinsics
+    d = depth[rows, cols]
+    cam = np.stack([(cols.astype(np.float64) - k.cx) / k.fx * d, (rows.astype(np.float64) - k.cy) / k.fy * d, d], axis=1)
+    t = np.asarray(frame.T_world_camera, dtype=np.float64)
+    points: NDArray[np.float64] = cam @ t[:3, :3].T + t[:3, 3]
+    return points, valid
 
 
 def database_hues(colours: Mapping[str, RGB]) -> dict[str, float]:

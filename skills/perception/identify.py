@@ -54,8 +54,8 @@ from __future__ import annotations
 import itertools
 import math
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
-from typing import Literal
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Literal, TypeVar, cast
 
 from clutterbt.backends.objectdb import (
     ObjectDatabase,
@@ -213,7 +213,7 @@ def _finish(scores: Mapping[int, float], db: ObjectDatabase, fold: bool) -> dict
 
 def _eq4_raw(surface_probs: Mapping[int, float], db: ObjectDatabase) -> dict[int, float]:
     scores: dict[int, float] = {}
-    for (oid, sid), p_os in surface_object_probability(db).items():
+    for (oid, sid), p_os in _cached(db, "single", 1, lambda: surface_object_probability(db)).items():
         p_s = surface_probs.get(sid, 0.0)
         if p_s > 0.0:
             scores[oid] = scores.get(oid, 0.0) + p_s * p_os
@@ -234,9 +234,32 @@ def object_probabilities_one(surface_probs: Mapping[int, float], db: ObjectDatab
     return _finish(_eq4_raw(surface_probs, db), db, fold)
 
 
+_T = TypeVar("_T")
+
+_TABLE_CACHE: dict[tuple[int, str, int], tuple[ObjectDatabase, object]] = {}
+_TABLE_CACHE_SIZE = 16
+
+
+def _cached(db: ObjectDatabase, name: str, n: int, compute: Callable[[], _T]) -> _T:
+    """``compute()``, memoised per database object (by identity; the database is immutable) and table.
+
+    The database's probability tables (Eq. 4-5) depend on the database only, and computing them
+    (face adjacency of every model) dominated the objects stage; a few databases are kept.
+    """
+    key = (id(db), name, n)
+    hit = _TABLE_CACHE.get(key)
+    if hit is not None and hit[0] is db:
+        return cast(_T, hit[1])
+    value = compute()
+    if len(_TABLE_CACHE) >= _TABLE_CACHE_SIZE:
+        _TABLE_CACHE.pop(next(iter(_TABLE_CACHE)))
+    _TABLE_CACHE[key] = (db, value)  # holding db keeps its id from being reused
+    return value
+
+
 def _eq5_raw(p1: Mapping[int, float], p2: Mapping[int, float], db: ObjectDatabase) -> dict[int, float]:
     scores: dict[int, float] = {}
-    for (oid, i, j), p_oij in surface_pair_object_probability(db).items():
+    for (oid, i, j), p_oij in _cached(db, "pair", 2, lambda: surface_pair_object_probability(db)).items():
         w = p1.get(i, 0.0) * p2.get(j, 0.0)
         if w > 0.0:
             scores[oid] = scores.get(oid, 0.0) + w * p_oij
@@ -273,7 +296,7 @@ def joint_surface_object_probability(db: ObjectDatabase, n: int) -> dict[tuple[i
 
 def _many_raw(probs: Sequence[Mapping[int, float]], db: ObjectDatabase) -> dict[int, float]:
     scores: dict[int, float] = {}
-    for (oid, surfaces), p_joint in joint_surface_object_probability(db, len(probs)).items():
+    for (oid, surfaces), p_joint in _cached(db, "joint", len(probs), lambda: joint_surface_object_probability(db, len(probs))).items():
         w = math.prod(p.get(s, 0.0) for p, s in zip(probs, surfaces, strict=True))
         if w > 0.0:
             scores[oid] = scores.get(oid, 0.0) + w * p_joint

@@ -83,9 +83,22 @@ def cluster_surfaces(
         return i
 
     trees = [_tree(identity.surface) for identity in identities]
+    # Exact pruning before the KD-tree test: two surfaces whose axis-aligned bounding boxes are
+    # max_gap_mm or more apart cannot have a point pair closer than that (surfaces_join says no).
+    gap = max_gap_mm / 1000.0
+    boxes = []
+    for identity in identities:
+        pts = _points(identity.surface)
+        boxes.append((pts.min(axis=0), pts.max(axis=0)) if len(pts) else None)
     for i in range(n):
         for j in range(i + 1, n):
             if find(i) == find(j):
+                continue
+            box_i, box_j = boxes[i], boxes[j]
+            if identities[i].surface.colour != identities[j].surface.colour or box_i is None or box_j is None:
+                continue
+            separation = np.maximum(np.maximum(box_i[0] - box_j[1], box_j[0] - box_i[1]), 0.0)
+            if float(np.sqrt(separation @ separation)) >= gap:
                 continue
             if surfaces_join(
                 identities[i].surface,
@@ -259,14 +272,16 @@ def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
     lengths = np.linalg.norm(edges, axis=1)
     edges, lengths = edges[lengths > 1e-12], lengths[lengths > 1e-12]
     best: tuple[float, FloatArray] | None = None
-    for edge, length in zip(edges, lengths, strict=True):
-        u = edge / length
-        v = np.array([-u[1], u[0]])
-        su, sv = hull @ u, hull @ v
-        wu, wv = float(su.max() - su.min()), float(sv.max() - sv.min())
-        area = wu * wv
-        if best is None or area < best[0] - 1e-15:
-            best = (area, u if wu >= wv else v)
+    if len(edges):
+        us = edges / lengths[:, None]
+        vs = np.stack([-us[:, 1], us[:, 0]], axis=1)
+        su, sv = hull @ us.T, hull @ vs.T  # (hull points, edges): all rotations at once
+        wus = (su.max(axis=0) - su.min(axis=0)).tolist()
+        wvs = (sv.max(axis=0) - sv.min(axis=0)).tolist()
+        for k, (wu, wv) in enumerate(zip(wus, wvs, strict=True)):
+            area = wu * wv
+            if best is None or area < best[0] - 1e-15:
+                best = (area, us[k] if wu >= wv else vs[k])
     if best is None:
         return np.array([1.0, 0.0])
     return best[1]

@@ -45,7 +45,7 @@ from clutterbt.backends.objectdb import ObjectDatabase, load_blocks
 from clutterbt.backends.types import RGBDFrame
 from clutterbt.backends.workspace import BIN, BinGeometry
 
-from .colour import colour_clusters, container_mask
+from .colour import colour_clusters, container_mask, valid_world_points
 from .identify import MAX_SIZE_DIFF_MM, object_probabilities, surface_probabilities
 from .objects import (
     DEFAULT_ANGLE_TOL_DEG,
@@ -222,15 +222,17 @@ def estimate_scene(
         return SceneEstimate(objects=objects, cloud=cloud, stamp=float(frame.stamp), method=method)
 
     with stage("mask"):
+        world = valid_world_points(frame)
         mask = container_mask(
             frame,
             bin,
             margin_m=params.mask_margin_m,
             surface_clearance_m=params.surface_clearance_m,
             table_clearance_m=params.table_clearance_m,
+            world=world,
         )
         if mask.any():
-            points, valid = frame.points_world()
+            points, valid = world
             cloud = np.asarray(points[mask[valid]], dtype=np.float64)
         else:
             cloud = np.zeros((0, 3), dtype=np.float64)
