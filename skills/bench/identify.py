@@ -44,7 +44,7 @@ from clutterbt.executive.bench.base import BenchResult, median, progress_bar, tr
 from numpy.typing import NDArray
 from rich.table import Table
 
-from .types import ObjectEstimate, SceneEstimate
+from ..perception.types import ObjectEstimate, SceneEstimate
 
 __all__ = [
     "BENCHMARK",

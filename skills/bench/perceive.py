@@ -75,7 +75,7 @@ def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_b
     Raises:
         UsageError: a bad world, method or option, or ``out_dir`` cannot be made or written.
     """
-    from .pipeline import METHODS  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
+    from ..perception.pipeline import METHODS  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
 
     if world not in WORLDS:
         raise UsageError(f"unknown world {world!r} for perceive; expected one of: {', '.join(WORLDS)}")
@@ -91,9 +91,9 @@ def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_b
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.workspace import BIN  # noqa: PLC0415
 
-    from .colour import colour_clusters, container_mask  # noqa: PLC0415
-    from .overlays import cluster_overlay, object_overlay, surface_overlay, top_identities  # noqa: PLC0415
-    from .pipeline import PerceptionError, PerceptionParams, estimate_scene  # noqa: PLC0415
+    from ..perception.colour import colour_clusters, container_mask  # noqa: PLC0415
+    from ..perception.overlays import cluster_overlay, object_overlay, surface_overlay, top_identities  # noqa: PLC0415
+    from ..perception.pipeline import PerceptionError, PerceptionParams, estimate_scene  # noqa: PLC0415
 
     options: dict[str, Any] = {"world": world, "seed": seed}
     if n_blocks is not None:

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from clutterbt.skills.perception.bench_identify import (
+from clutterbt.skills.bench.identify import (
     METHODS,
     MODEL_IDS,
     classify_case,
