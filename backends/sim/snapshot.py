@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from clutterbt.executive.cli.args import output_directory
 from clutterbt.executive.errors import UsageError
 from numpy.typing import NDArray
 
@@ -99,7 +100,8 @@ def colour_depth(depth: NDArray[np.floating]) -> tuple[NDArray[np.uint8], float,
     return np.concatenate([image, legend], axis=1), lo, hi
 
 
-def _write_png(path: Path, rgb: NDArray[np.uint8]) -> None:
+def write_png(path: Path, rgb: NDArray[np.uint8]) -> None:
+    """Write an RGB uint8 image (H, W, 3) as PNG; :class:`UsageError` when it cannot be written."""
     import cv2  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
 
     if not cv2.imwrite(str(path), np.ascontiguousarray(rgb[:, :, ::-1])):
@@ -123,12 +125,7 @@ def snapshot(world: str, seed: int, out_dir: Path, renderer: str = "egl", n_bloc
         raise UsageError(f"unknown world {world!r}; expected one of: {', '.join(WORLDS)}")
     if renderer not in RENDERERS:
         raise UsageError(f"unknown renderer {renderer!r}; expected one of: {', '.join(RENDERERS)}")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise UsageError(f"cannot create the output directory {out_dir}: {error.strerror or error}") from None
-    if not out_dir.is_dir():
-        raise UsageError(f"the output path {out_dir} is not a directory")
+    output_directory(out_dir)
     from .camera import SimCamera  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
     from .factory import create  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
     from .oracle import SimOracle  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
@@ -170,9 +167,9 @@ def snapshot(world: str, seed: int, out_dir: Path, renderer: str = "egl", n_bloc
             "files": {"colour": paths[0].name, "depth": paths[1].name, "segmentation": paths[2].name},
         }
         try:
-            _write_png(paths[0], frame.rgb)
-            _write_png(paths[1], depth_rgb)
-            _write_png(paths[2], colour_segmentation(seg))
+            write_png(paths[0], frame.rgb)
+            write_png(paths[1], depth_rgb)
+            write_png(paths[2], colour_segmentation(seg))
             paths[3].write_text(json.dumps(scene, indent=2) + "\n", encoding="utf-8")
         except OSError as error:
             raise UsageError(f"cannot write into {out_dir}: {error.strerror or error}") from None

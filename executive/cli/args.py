@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import yaml
@@ -42,6 +43,17 @@ def add_set_argument(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="override a tree parameter (repeatable); the value is read by the parameter's type",
     )
+
+
+def output_directory(path: Path) -> Path:
+    """``path``, created if needed; :class:`UsageError` when it cannot be made or is not a directory."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise UsageError(f"cannot create the output directory {path}: {error.strerror or error}") from None
+    if not path.is_dir():
+        raise UsageError(f"the output path {path} is not a directory")
+    return path
 
 
 def positive_float(text: str) -> float:

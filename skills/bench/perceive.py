@@ -33,6 +33,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from clutterbt.backends.sim.snapshot import write_png
+from clutterbt.executive.cli.args import output_directory
 from clutterbt.executive.errors import UsageError
 from numpy.typing import NDArray
 
@@ -59,13 +61,6 @@ def _crop_box(mask: NDArray[np.bool_], scale: int, margin: int) -> tuple[slice, 
     return slice(r0 * scale, r1 * scale), slice(c0 * scale, c1 * scale)
 
 
-def _write_png(path: Path, rgb: NDArray[np.uint8]) -> None:
-    import cv2  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
-
-    if not cv2.imwrite(str(path), np.ascontiguousarray(rgb[:, :, ::-1])):
-        raise UsageError(f"cannot write {path}")
-
-
 def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_blocks: int | None = None) -> list[Path]:
     """Capture the world's camera once, estimate the scene, write the overlays and summary into ``out_dir``.
 
@@ -81,12 +76,7 @@ def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_b
         raise UsageError(f"unknown world {world!r} for perceive; expected one of: {', '.join(WORLDS)}")
     if method not in METHODS:
         raise UsageError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise UsageError(f"cannot create the output directory {out_dir}: {error.strerror or error}") from None
-    if not out_dir.is_dir():
-        raise UsageError(f"the output path {out_dir} is not a directory")
+    output_directory(out_dir)
     from clutterbt.backends.objectdb import load_blocks  # noqa: PLC0415
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.workspace import BIN  # noqa: PLC0415
@@ -154,9 +144,9 @@ def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_b
     summary["crop_px"] = {"rows": [rows.start // SCALE, rows.stop // SCALE], "cols": [cols.start // SCALE, cols.stop // SCALE], "scale": SCALE}
     paths = [out_dir / "clusters.png", out_dir / "surfaces.png", out_dir / "objects.png", out_dir / "summary.json"]
     try:
-        _write_png(paths[0], cluster_overlay(frame, clusters, scale=SCALE)[rows, cols])
-        _write_png(paths[1], surface_overlay(frame, estimate, scale=SCALE)[rows, cols])
-        _write_png(paths[2], object_overlay(frame, estimate, names, scale=SCALE)[rows, cols])
+        write_png(paths[0], cluster_overlay(frame, clusters, scale=SCALE)[rows, cols])
+        write_png(paths[1], surface_overlay(frame, estimate, scale=SCALE)[rows, cols])
+        write_png(paths[2], object_overlay(frame, estimate, names, scale=SCALE)[rows, cols])
         paths[3].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     except OSError as error:
         raise UsageError(f"cannot write into {out_dir}: {error.strerror or error}") from None

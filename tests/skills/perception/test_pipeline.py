@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
-import pybullet as p
 import pytest
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
@@ -17,47 +15,12 @@ from clutterbt.skills.perception.identify import occluded_surface_probabilities
 from clutterbt.skills.perception.pipeline import STAGES, PerceptionError, estimate_scene, visible_size_mm
 from clutterbt.skills.perception.types import SceneEstimate
 
+from tests.skills.perception.stage import Stage
+
 DB = load_blocks()
-AWAY = (5.0, 5.0, -5.0)
 CX, CY = BIN.center_xy
 Q = math.pi / 4
 R = math.pi / 2
-
-
-class Stage:
-    """The seed-0 bin world (28 blocks, 4 of each model) with every block moved out of sight."""
-
-    def __init__(self) -> None:
-        from clutterbt.backends.sim.factory import create
-
-        self.backend: Any = create({"world": "bin", "seed": 0})
-        self.client = self.backend.client_id
-        self.objects = list(self.backend.scene.objects)
-        self.full: RGBDFrame = self.backend.cameras["head"].capture()
-        for obj in self.objects:
-            self.hide(obj.body_id)
-
-    def hide(self, body: int) -> None:
-        p.resetBasePositionAndOrientation(body, AWAY, (0, 0, 0, 1), physicsClientId=self.client)
-
-    def place(self, body: int, xyz: tuple[float, float, float], rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
-        p.resetBasePositionAndOrientation(body, xyz, p.getQuaternionFromEuler(rpy), physicsClientId=self.client)
-
-    def find(self, model: str, colour: str | None = None, not_colour: str | None = None) -> Any:
-        return next(o for o in self.objects if o.model_name == model and colour in (None, o.colour) and o.colour != not_colour)
-
-    def capture(self) -> RGBDFrame:
-        frame: RGBDFrame = self.backend.cameras["head"].capture()
-        return frame
-
-
-@pytest.fixture(scope="module")
-def stage() -> Iterator[Stage]:
-    s = Stage()
-    try:
-        yield s
-    finally:
-        s.backend.close()
 
 
 def _alone(stage: Stage, model: str, rpy: tuple[float, float, float], height: float) -> tuple[Any, SceneEstimate]:

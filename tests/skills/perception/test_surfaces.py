@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
-import pybullet as p
 import pytest
 from clutterbt.backends.camera_model import KINECT_V2_DEPTH
 from clutterbt.backends.objectdb import load_blocks
@@ -17,6 +15,8 @@ from clutterbt.backends.workspace import BIN
 from clutterbt.skills.perception.colour import colour_clusters, container_mask
 from clutterbt.skills.perception.surfaces import detect_all_surfaces, detect_surfaces
 from clutterbt.skills.perception.types import ColourCluster
+
+from tests.skills.perception.stage import Stage
 
 COLOURS = load_blocks().colours
 K = KINECT_V2_DEPTH
@@ -127,44 +127,6 @@ def test_seeded_results_repeat() -> None:
 
 # -------------------------------------------------------------------------------------------------
 # Frames rendered by the simulator: blocks placed by hand in the otherwise empty bin.
-
-AWAY = (5.0, 5.0, -5.0)
-
-
-class Stage:
-    """The seed-0 bin world (28 blocks, 4 of each model) with every block moved out of sight."""
-
-    def __init__(self) -> None:
-        from clutterbt.backends.sim.factory import create
-
-        self.backend: Any = create({"world": "bin", "seed": 0})
-        self.client = self.backend.client_id
-        self.objects = list(self.backend.scene.objects)
-        self.full = self.backend.cameras["head"].capture()
-        for obj in self.objects:
-            self.hide(obj.body_id)
-
-    def hide(self, body: int) -> None:
-        p.resetBasePositionAndOrientation(body, AWAY, (0, 0, 0, 1), physicsClientId=self.client)
-
-    def place(self, body: int, xyz: tuple[float, float, float], rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
-        p.resetBasePositionAndOrientation(body, xyz, p.getQuaternionFromEuler(rpy), physicsClientId=self.client)
-
-    def find(self, model: str, colour: str | None = None) -> Any:
-        return next(o for o in self.objects if o.model_name == model and (colour is None or o.colour == colour))
-
-    def capture(self) -> RGBDFrame:
-        frame: RGBDFrame = self.backend.cameras["head"].capture()
-        return frame
-
-
-@pytest.fixture(scope="module")
-def stage() -> Iterator[Stage]:
-    s = Stage()
-    try:
-        yield s
-    finally:
-        s.backend.close()
 
 
 def _surfaces(frame: RGBDFrame) -> tuple[list[Any], list[ColourCluster]]:
