@@ -184,15 +184,27 @@ def surface_probabilities(
     db: ObjectDatabase,
     method: Method = "proposed",
     max_size_diff_mm: float = MAX_SIZE_DIFF_MM,
+    unfitted_by_extent: bool = True,
 ) -> dict[int, float]:
     """P(S_m, S_d) by the method: Eq. 3 for occluded surfaces when ``proposed``, else Eq. 1-2.
 
     ``no_occlusion_aware`` (the paper's baseline, Sec. III-D) applies Eq. 1-2 to every surface,
     using the fits of its visible part even when it is occluded.
+
+    ``proposed`` with ``unfitted_by_extent``: an un-occluded surface whose Eq. 1-2 distribution is
+    empty (no generic fit accepted, or no model within the size threshold) gets Eq. 3 over its
+    visible extent instead, since what is seen of it still rules models out. The paper is silent
+    on such surfaces; dropping them threw away about one un-occluded block in five, whose faces
+    (seen obliquely, or ragged at the sensor's edges) fail the 0.7 area ratio. A surface no fit
+    explains is likely a partial view, so this is occlusion-aware reasoning, and the baseline
+    keeps the paper's behaviour: such a surface says nothing.
     """
     if occluded and method == "proposed":
         return occluded_surface_probabilities(visible_size_mm, kind, db, max_size_diff_mm)
-    return unoccluded_surface_probabilities(fits, db, max_size_diff_mm)
+    probabilities = unoccluded_surface_probabilities(fits, db, max_size_diff_mm)
+    if not probabilities and method == "proposed" and unfitted_by_extent and max(visible_size_mm) > 0.0:
+        return occluded_surface_probabilities(visible_size_mm, kind, db, max_size_diff_mm)
+    return probabilities
 
 
 def no_occlusion_aware_surface_probabilities(

@@ -39,7 +39,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import cv2
 import numpy as np
+from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from .occlusion import cylinder_axis_point
@@ -82,33 +84,22 @@ def cluster_surfaces(
             i = parent[i]
         return i
 
-    trees = [_tree(identity.surface) for identity in identities]
+    # Each surface's points, KD-tree and bounding box once, not once per pair.
+    prepared = [_Prepared.of(identity.surface) for identity in identities]
     # Exact pruning before the KD-tree test: two surfaces whose axis-aligned bounding boxes are
     # max_gap_mm or more apart cannot have a point pair closer than that (surfaces_join says no).
     gap = max_gap_mm / 1000.0
-    boxes = []
-    for identity in identities:
-        pts = _points(identity.surface)
-        boxes.append((pts.min(axis=0), pts.max(axis=0)) if len(pts) else None)
     for i in range(n):
         for j in range(i + 1, n):
             if find(i) == find(j):
                 continue
-            box_i, box_j = boxes[i], boxes[j]
-            if identities[i].surface.colour != identities[j].surface.colour or box_i is None or box_j is None:
+            a, b = prepared[i], prepared[j]
+            if a.surface.colour != b.surface.colour or a.tree is None or b.tree is None:
                 continue
-            separation = np.maximum(np.maximum(box_i[0] - box_j[1], box_j[0] - box_i[1]), 0.0)
+            separation = np.maximum(np.maximum(a.lo - b.hi, b.lo - a.hi), 0.0)
             if float(np.sqrt(separation @ separation)) >= gap:
                 continue
-            if surfaces_join(
-                identities[i].surface,
-                identities[j].surface,
-                max_gap_mm,
-                max_angle_deg,
-                angle_tol_deg=angle_tol_deg,
-                convex_tol_mm=convex_tol_mm,
-                trees=(trees[i], trees[j]),
-            ):
+            if _join(a, b, max_gap_mm, max_angle_deg, angle_tol_deg, convex_tol_mm):
                 parent[max(find(i), find(j))] = min(find(i), find(j))
     groups: dict[int, list[SurfaceIdentity]] = {}
     for i, identity in enumerate(identities):
@@ -133,23 +124,60 @@ def surfaces_join(
     """
     if a.colour != b.colour:
         return False
-    pa, pb = _points(a), _points(b)
-    if len(pa) == 0 or len(pb) == 0:
-        return False
-    tree_a, tree_b = trees if trees is not None else (_tree(a), _tree(b))
-    if tree_a is None or tree_b is None:
+    prepared_a, prepared_b = _Prepared.of(a, trees[0] if trees else None), _Prepared.of(b, trees[1] if trees else None)
+    return _join(prepared_a, prepared_b, max_gap_mm, max_angle_deg, angle_tol_deg, convex_tol_mm)
+
+
+class _Prepared:
+    """A surface with what the join test needs of it: finite points (N, 3), their KD-tree and box, and (lazily) its axis point."""
+
+    def __init__(self, surface: DetectedSurface, points: FloatArray, tree: cKDTree | None) -> None:
+        self.surface = surface
+        self.points = points
+        self.tree = tree
+        self.lo: FloatArray = points.min(axis=0) if len(points) else np.zeros(3)
+        self.hi: FloatArray = points.max(axis=0) if len(points) else np.zeros(3)
+        self._axis_point: FloatArray | None = None
+
+    @classmethod
+    def of(cls, surface: DetectedSurface, tree: cKDTree | None = None) -> _Prepared:
+        points = _points(surface)
+        if tree is None and len(points):
+            tree = cKDTree(points)
+        return cls(surface, points, tree)
+
+    def normal_at(self, points: FloatArray) -> FloatArray:
+        """:func:`_normal_at` with the cylinder's axis point computed once."""
+        if self._axis_point is None and self.surface.kind == "cylinder" and self.surface.axis is not None and self.surface.radius is not None:
+            self._axis_point = cylinder_axis_point(self.surface)
+        return _normal_at(self.surface, points, self._axis_point)
+
+
+def _join(a: _Prepared, b: _Prepared, max_gap_mm: float, max_angle_deg: float, angle_tol_deg: float, convex_tol_mm: float) -> bool:
+    """:func:`surfaces_join` on prepared surfaces (colours already compared)."""
+    pa, pb = a.points, b.points
+    if len(pa) == 0 or len(pb) == 0 or a.tree is None or b.tree is None:
         return False
     gap = max_gap_mm / 1000.0
-    distances, nearest_in_b = tree_b.query(pa, k=1, distance_upper_bound=gap)
+    # Only a's points within gap of b's bounding box can be within gap of b's points: the bounded
+    # query (the closest pair) on those alone gives the same pair, in a fraction of the time.
+    near = np.flatnonzero(np.all((pa > b.lo - gap) & (pa < b.hi + gap), axis=1))
+    if len(near) == 0:
+        return False
+    distances, nearest = b.tree.query(pa[near], k=1, distance_upper_bound=gap)
     i = int(np.argmin(distances))
     if not np.isfinite(distances[i]) or distances[i] >= gap:
         return False
-    closest_a, closest_b = pa[i], pb[int(nearest_in_b[i])]
-    cos_angle = float(np.clip(_normal_at(a, closest_a[None])[0] @ _normal_at(b, closest_b[None])[0], -1.0, 1.0))
+    closest_a, closest_b = pa[near[i]], pb[int(nearest[i])]
+    cos_angle = float(np.clip(a.normal_at(closest_a[None])[0] @ b.normal_at(closest_b[None])[0], -1.0, 1.0))
     if np.degrees(np.arccos(cos_angle)) > max_angle_deg + angle_tol_deg:
         return False
     tol = convex_tol_mm / 1000.0
-    return _in_front(a, pa, tree_a, pb) <= tol and _in_front(b, pb, tree_b, pa) <= tol
+    _, nearest_in_a = a.tree.query(pb, k=1)
+    if _signed_front(a, pb, nearest_in_a) > tol:
+        return False
+    _, nearest_in_b = b.tree.query(pa, k=1)
+    return _signed_front(b, pa, nearest_in_b) <= tol
 
 
 def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) -> tuple[FloatArray, FloatArray]:
@@ -184,7 +212,7 @@ def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) ->
     x = _unit(direction[0] * e1 + direction[1] * e2)
     if x[int(np.argmax(np.abs(x)))] < 0:
         x = -x
-    y = np.cross(z, x)
+    y = _cross(z, x)
     rotation = np.stack([x, y, z], axis=1)
     pose = np.eye(4)
     pose[:3, :3] = rotation
@@ -204,36 +232,32 @@ def _points(surface: DetectedSurface) -> FloatArray:
     return finite
 
 
-def _tree(surface: DetectedSurface) -> cKDTree | None:
-    """A KD-tree of the surface's points (None when it has none)."""
-    pts = _points(surface)
-    return cKDTree(pts) if len(pts) else None
+def _normal_at(surface: DetectedSurface, points: FloatArray, axis_point: FloatArray | None = None) -> FloatArray:
+    """Unit outward normals (N, 3) of the surface at (near) ``points`` (N, 3): a plane's normal, a cylinder's radial direction.
 
-
-def _normal_at(surface: DetectedSurface, points: FloatArray) -> FloatArray:
-    """Unit outward normals (N, 3) of the surface at (near) ``points`` (N, 3): a plane's normal, a cylinder's radial direction."""
+    ``axis_point`` optionally passes the cylinder's :func:`cylinder_axis_point` already computed.
+    """
     normal = _unit(np.asarray(surface.normal, dtype=np.float64))
     if surface.kind != "cylinder" or surface.axis is None or surface.radius is None:
         return np.repeat(normal[None], len(points), axis=0)
     axis = _unit(np.asarray(surface.axis, dtype=np.float64))
-    rel = points - cylinder_axis_point(surface)
+    rel = points - (cylinder_axis_point(surface) if axis_point is None else axis_point)
     radial = rel - (rel @ axis)[:, None] * axis
     norms = np.linalg.norm(radial, axis=1, keepdims=True)
     out: FloatArray = np.where(norms > 1e-9, radial / np.maximum(norms, 1e-12), normal)
     return out
 
 
-def _in_front(own: DetectedSurface, own_points: FloatArray, own_tree: cKDTree, other_points: FloatArray) -> float:
-    """How far ``other_points`` (M, 3) lie in front of ``own``'s tangent planes at their nearest own points, m.
+def _signed_front(own: _Prepared, other_points: FloatArray, nearest: NDArray[np.intp]) -> float:
+    """How far ``other_points`` (M, 3) lie in front of ``own``'s tangent planes at their nearest own points (indices (M,)), m.
 
     The 90th percentile of the signed distances (positive: on the outward side); <= 0 for the other
     faces of a convex object.
     """
     if len(other_points) == 0:
         return 0.0
-    _, nearest = own_tree.query(other_points, k=1)
-    anchors = own_points[np.asarray(nearest, dtype=np.int64)]
-    normals = _normal_at(own, anchors)
+    anchors = own.points[np.asarray(nearest, dtype=np.int64)]
+    normals = own.normal_at(anchors)
     signed = np.einsum("ij,ij->i", other_points - anchors, normals)
     return float(np.percentile(signed, _CONVEX_PERCENTILE))
 
@@ -247,16 +271,35 @@ def _area(surface: DetectedSurface) -> float:
         axis = _unit(np.asarray(surface.axis, dtype=np.float64))
         normal = np.asarray(surface.normal, dtype=np.float64)
         c1 = _unit(normal - (normal @ axis) * axis)
-        c2 = np.cross(axis, c1)
+        c2 = _cross(axis, c1)
         rel = pts - cylinder_axis_point(surface)
         coords = np.stack([rel @ axis, float(surface.radius) * np.arctan2(rel @ c2, rel @ c1)], axis=1)
     else:
         e1, e2 = _plane_basis(_unit(np.asarray(surface.normal, dtype=np.float64)))
         coords = np.stack([pts @ e1, pts @ e2], axis=1)
-    try:
-        return float(ConvexHull(coords).volume)
-    except (QhullError, ValueError):
-        return 1e-12 * len(pts)
+    return _hull_area(coords, len(pts))
+
+
+def _hull_area(coords: FloatArray, count: int) -> float:
+    """Area of the convex hull of ``coords`` (N, 2), m^2 (``1e-12 * count`` when degenerate).
+
+    The hull's vertices come from ``cv2.convexHull`` (on coordinates shifted and scaled to [0, 1]
+    for float32), its area from the float64 shoelace over them: the same area as scipy's
+    ``ConvexHull(coords).volume`` to rounding, at a tenth of the cost.
+    """
+    if len(coords) < 3 or not np.all(np.isfinite(coords)):
+        return 1e-12 * count
+    low = coords.min(axis=0)
+    scale = float(np.max(coords.max(axis=0) - low))
+    if scale < 1e-12:
+        return 1e-12 * count
+    hull = np.asarray(cv2.convexHull(((coords - low) / scale).astype(np.float32), returnPoints=False), dtype=np.int64).reshape(-1)
+    if len(hull) < 3:
+        return 1e-12 * count
+    polygon = coords[hull]
+    x, y = polygon[:, 0], polygon[:, 1]
+    area = 0.5 * abs(float(np.sum(x * np.concatenate([y[1:], y[:1]]) - np.concatenate([x[1:], x[:1]]) * y)))
+    return area if area > 0.0 else 1e-12 * count
 
 
 def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
@@ -290,9 +333,15 @@ def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
 def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _unit(np.cross(helper, normal))
-    e2 = np.cross(normal, e1)
+    e1 = _unit(_cross(helper, normal))
+    e2 = _cross(normal, e1)
     return e1, e2
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``np.cross`` of two 3-vectors, same arithmetic, without its ~50 us of axis handling."""
+    out: FloatArray = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    return out
 
 
 def _unit(vector: FloatArray) -> FloatArray:

@@ -242,7 +242,8 @@ def _ring_points(surface: DetectedSurface, ring: float, spacing: float) -> Float
 def _boundary_2d(surface: DetectedSurface, to_2d: _Map) -> FloatArray | None:
     """The surface's boundary polygon (K, 2) in its 2-D coordinates; the points' hull when the boundary is missing."""
     boundary = np.asarray(surface.boundary, dtype=np.float64).reshape(-1, 3)
-    if len(boundary) >= 2 and np.allclose(boundary[0], boundary[-1]):
+    # np.allclose's test (rtol 1e-5, atol 1e-8) written out: np.allclose costs ~20 us a call.
+    if len(boundary) >= 2 and bool(np.all(np.abs(boundary[0] - boundary[-1]) <= 1e-8 + 1e-5 * np.abs(boundary[-1]))):
         boundary = boundary[:-1]
     if len(boundary) >= 3:
         polygon = to_2d(boundary)
@@ -261,24 +262,27 @@ def _boundary_2d(surface: DetectedSurface, to_2d: _Map) -> FloatArray | None:
 
 
 def _offset_polygon(polygon: FloatArray, offset: float, spacing: float) -> FloatArray:
-    """Samples (M, 2) along the closed polygon's edges, each pushed ``offset`` along its edge's outward normal."""
+    """Samples (M, 2) along the closed polygon's edges, each pushed ``offset`` along its edge's outward normal.
+
+    Each edge of length L gets ``max(1, round(L / spacing))`` samples at the middles of equal parts;
+    all edges at once (a per-edge loop cost ~0.15 ms a surface, most of the check's time).
+    """
     if _signed_area(polygon) < 0:
         polygon = polygon[::-1]
     start = polygon
-    end = np.roll(polygon, -1, axis=0)
-    samples: list[FloatArray] = []
-    for a, b in zip(start, end, strict=True):
-        d = b - a
-        length = float(np.hypot(d[0], d[1]))
-        if length < 1e-9:
-            continue
-        outward = np.array([d[1], -d[0]]) / length  # counter-clockwise polygon: right of the edge
-        n = max(1, round(length / spacing))
-        s = (np.arange(n) + 0.5) / n
-        samples.append(a + s[:, None] * d + offset * outward)
-    if not samples:
+    d = np.concatenate([polygon[1:], polygon[:1]], axis=0) - start
+    length = np.hypot(d[:, 0], d[:, 1])
+    keep = length >= 1e-9
+    if not keep.any():
         return np.zeros((0, 2))
-    return np.concatenate(samples, axis=0)
+    start, d, length = start[keep], d[keep], length[keep]
+    outward = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]  # counter-clockwise polygon: right of the edge
+    counts = np.maximum(1, np.rint(length / spacing)).astype(np.int64)  # rint rounds half to even, as round()
+    edge = np.repeat(np.arange(len(counts)), counts)
+    first = np.cumsum(counts) - counts
+    s = ((np.arange(len(edge)) - first[edge]) + 0.5) / counts[edge]
+    out: FloatArray = start[edge] + s[:, None] * d[edge] + offset * outward[edge]
+    return out
 
 
 def _on_own_cylinder(
@@ -345,22 +349,29 @@ def _cylinder_frame(surface: DetectedSurface) -> tuple[FloatArray, FloatArray, F
     axis = _unit(np.asarray(surface.axis, dtype=np.float64))
     normal = np.asarray(surface.normal, dtype=np.float64)
     c1 = _unit(normal - (normal @ axis) * axis)
-    c2 = np.cross(axis, c1)
+    c2 = _cross(axis, c1)
     return cylinder_axis_point(surface), axis, c1, c2
 
 
 def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _unit(np.cross(helper, normal))
-    e2 = np.cross(normal, e1)
+    e1 = _unit(_cross(helper, normal))
+    e2 = _cross(normal, e1)
     return e1, e2
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``np.cross`` of two 3-vectors, same arithmetic, without its ~50 us of axis handling."""
+    out: FloatArray = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    return out
 
 
 def _signed_area(polygon: FloatArray) -> float:
     """Shoelace area of a closed 2-D polygon (K, 2); positive when counter-clockwise."""
     x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    xn, yn = np.concatenate([x[1:], x[:1]]), np.concatenate([y[1:], y[:1]])  # np.roll(., -1) without its overhead
+    return 0.5 * float(np.sum(x * yn - xn * y))
 
 
 def _unit(vector: FloatArray) -> FloatArray:

@@ -63,7 +63,7 @@ from .occlusion import (
     cylinder_axis_point,
     is_occluded,
 )
-from .shapes import MIN_AREA_RATIO, fit_surface, plane_frame, project_to_plane_mm, unroll_cylinder_mm, visible_extent_mm
+from .shapes import MIN_AREA_RATIO, MIN_SOLIDITY, fit_surface, plane_frame, project_to_plane_mm, unroll_cylinder_mm, visible_extent_mm
 from .surfaces import SurfaceParams, detect_all_surfaces
 from .types import DetectedSurface, ObjectEstimate, SceneEstimate, SurfaceIdentity
 
@@ -101,6 +101,9 @@ class PerceptionParams:
         min_area_ratio: a generic shape fit is accepted at detected / fitted area >= this (paper: 0.7).
         raster_cell_mm: raster cell of the detected-area measure, mm: 1.
         raster_gap_mm: sampling gaps closed in the detected area, mm: 5.
+        min_solidity: a region whose raster area is this much of its hull's is measured by the hull: 0.8.
+        unfitted_by_extent: an un-occluded surface no generic fit accepts gets Eq. 3 over its
+            visible extent instead of nothing: True.
         max_size_diff_mm: Eq. 2's size threshold, and Eq. 3's tolerance (paper: 10 mm).
         max_gap_mm: surfaces closer than this may form one object (paper: 10 mm).
         max_angle_deg: nominal bound on the angle between joined surfaces' normals (paper: 90 deg).
@@ -125,6 +128,8 @@ class PerceptionParams:
     min_area_ratio: float = MIN_AREA_RATIO
     raster_cell_mm: float = 1.0
     raster_gap_mm: float = 5.0
+    min_solidity: float = MIN_SOLIDITY
+    unfitted_by_extent: bool = True
     max_size_diff_mm: float = MAX_SIZE_DIFF_MM
     max_gap_mm: float = DEFAULT_MAX_GAP_MM
     max_angle_deg: float = DEFAULT_MAX_ANGLE_DEG
@@ -276,9 +281,15 @@ def estimate_scene(
             fits = (
                 ()
                 if hidden
-                else fit_surface(surface, min_area_ratio=params.min_area_ratio, cell_mm=params.raster_cell_mm, gap_mm=params.raster_gap_mm)
+                else fit_surface(
+                    surface,
+                    min_area_ratio=params.min_area_ratio,
+                    cell_mm=params.raster_cell_mm,
+                    gap_mm=params.raster_gap_mm,
+                    min_solidity=params.min_solidity,
+                )
             )
-            size = visible_size_mm(surface) if hidden else (0.0, 0.0)
+            size = visible_size_mm(surface)
             probabilities = surface_probabilities(
                 fits,
                 occluded=hidden,
@@ -287,6 +298,7 @@ def estimate_scene(
                 db=database,
                 method="proposed" if method == "proposed" else "no_occlusion_aware",
                 max_size_diff_mm=params.max_size_diff_mm,
+                unfitted_by_extent=params.unfitted_by_extent,
             )
             best_fit = max(fits, key=lambda f: f.area_ratio) if fits else None
             identities.append(SurfaceIdentity(surface=surface, occluded=hidden, fit=best_fit, probabilities=probabilities))

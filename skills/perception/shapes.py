@@ -16,12 +16,18 @@ in its unrolled surface). :func:`fit_surface` takes a :class:`DetectedSurface` (
 and does the projection itself. Fitted outlines (``ShapeFit.outline``) are in metres: lifted into
 the world through an optional plane frame, else the in-plane coordinates with z = 0.
 
-Detected area: the area of the *rasterised inlier mask*, not of the convex hull, so that a concave
-region (an L-shaped visible part) is not credited with the area of its hull. The points are binned
-into ``cell_mm`` cells, sampling gaps narrower than ``gap_mm`` are closed morphologically, and the
-area is that of the mask's traced contours (outer boundaries minus holes) through the boundary
-cells' centres; for a convex region sampled densely this is its convex hull's area up to a fraction
-of a cell, so an exact shape scores a ratio close to 1.
+Detected area (:func:`region_area_mm2`): the area of the *rasterised inlier mask*
+(:func:`detected_area_mm2`: the points binned into ``cell_mm`` cells, sampling gaps narrower than
+``gap_mm`` closed morphologically, the traced contours' area, outer boundaries minus holes) —
+unless the region is *nearly convex*, when it is the area of the points' convex hull. Why: a real
+sensor loses pixels along a face's edges (mixed depths, dropouts at depth jumps, normals blurred by
+the smoothing), so the inlier region of a whole 60 x 30 mm face has a ragged boundary 1-3 mm inside
+the face, while its minimum bounding rectangle reaches the outermost surviving pixels; the raster
+area then scores a *complete* rectangle at 0.72-0.80, under or barely over the paper's 0.7 (the
+paper's "detected surface" is the face, not its noise). Nearly convex = raster area / hull area >=
+``min_solidity`` (0.8; ragged faces score 0.85-0.95): the hull bridges the boundary's notches and
+the ratio of a complete face is 0.9-1.0. A clearly concave region (an L-shaped visible part, solidity
+0.6) keeps its raster area, so it is not credited with the area of its hull.
 
 Pure functions (numpy, cv2); nothing mutates its inputs.
 """
@@ -34,9 +40,11 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 from clutterbt.skills.perception.types import DetectedSurface, FloatArray, ShapeFit
+from scipy.spatial import cKDTree
 
 __all__ = [
     "MIN_AREA_RATIO",
+    "MIN_SOLIDITY",
     "PLANAR_SHAPES",
     "detected_area_mm2",
     "fit_cylinder",
@@ -44,12 +52,17 @@ __all__ = [
     "fit_surface",
     "plane_frame",
     "project_to_plane_mm",
+    "region_area_mm2",
+    "sampling_gap_mm",
     "unroll_cylinder_mm",
     "visible_extent_mm",
 ]
 
 MIN_AREA_RATIO = 0.7
 """Paper A's acceptance threshold on detected area / fitted area (Sec. III-B-1)."""
+
+MIN_SOLIDITY = 0.8
+"""A region whose raster area is at least this fraction of its convex hull's is measured by its hull."""
 
 PLANAR_SHAPES: tuple[str, ...] = ("rectangle", "triangle", "circle")
 """The generic planar shapes, in the order fits are returned."""
@@ -98,6 +111,38 @@ def detected_area_mm2(points_mm: FloatArray, *, cell_mm: float = 1.0, gap_mm: fl
     return max(area_cells, 0.0) * cell_mm * cell_mm
 
 
+def sampling_gap_mm(points_mm: FloatArray) -> float:
+    """The gap (mm) between sampled points (N, 2) mm worth closing: 1.5 x the median distance to the 4th neighbour.
+
+    A pixel grid projected onto a plane is a skewed lattice with spacings a <= b; the 4th neighbour
+    is at about b, the coarser spacing, which a fixed gap misses on oblique faces. 0 for < 5 points.
+    """
+    pts = np.asarray(points_mm, dtype=np.float64).reshape(-1, 2)
+    if len(pts) < 5:
+        return 0.0
+    distances, _ = cKDTree(pts).query(pts, k=5)
+    return 1.5 * float(np.median(distances[:, 4]))
+
+
+def region_area_mm2(points_mm: FloatArray, *, cell_mm: float = 1.0, gap_mm: float = 5.0, min_solidity: float = MIN_SOLIDITY) -> float:
+    """The detected area (mm^2) of a region sampled by points (N, 2) mm (module docstring).
+
+    The raster closes gaps up to ``gap_mm`` or :func:`sampling_gap_mm`, whichever is wider (a face
+    seen obliquely is sampled 4-6 mm apart across the view). The convex hull's area when the raster
+    area (:func:`detected_area_mm2`) is at least
+    ``min_solidity`` of it (a nearly convex region with a noisy boundary), else the raster area.
+    ``min_solidity`` > 1 always takes the raster area.
+    """
+    pts = np.asarray(points_mm, dtype=np.float64).reshape(-1, 2)
+    if len(pts) < 3:
+        return 0.0
+    raster = detected_area_mm2(pts, cell_mm=cell_mm, gap_mm=max(gap_mm, sampling_gap_mm(pts)))
+    hull = float(cv2.contourArea(cv2.convexHull(pts.astype(np.float32).reshape(-1, 1, 2))))
+    if hull > 0.0 and raster >= min_solidity * hull:
+        return hull
+    return raster
+
+
 # --------------------------------------------------------------------------------------------------
 # Planar fits
 
@@ -130,6 +175,7 @@ def fit_planar_shapes(
     shapes: Sequence[str] = PLANAR_SHAPES,
     cell_mm: float = 1.0,
     gap_mm: float = 5.0,
+    min_solidity: float = MIN_SOLIDITY,
     frame: PlaneFrame | None = None,
     circle_segments: int = 36,
 ) -> tuple[ShapeFit, ...]:
@@ -141,6 +187,7 @@ def fit_planar_shapes(
         shapes: which generic shapes to try (subset of ``rectangle``, ``triangle``, ``circle``).
         cell_mm: raster cell size of the detected area, mm (:func:`detected_area_mm2`).
         gap_mm: sampling gaps closed in the detected area, mm (:func:`detected_area_mm2`).
+        min_solidity: a region at least this convex is measured by its hull (:func:`region_area_mm2`).
         frame: optional plane frame to lift the outlines into the world (see :data:`PlaneFrame`).
         circle_segments: vertices of a circle's outline.
 
@@ -152,7 +199,7 @@ def fit_planar_shapes(
     pts = np.asarray(points_mm, dtype=np.float64).reshape(-1, 2)
     if len(pts) < 3:
         return ()
-    area = detected_area_mm2(pts, cell_mm=cell_mm, gap_mm=gap_mm)
+    area = region_area_mm2(pts, cell_mm=cell_mm, gap_mm=gap_mm, min_solidity=min_solidity)
     hull = cv2.convexHull(pts.astype(np.float32).reshape(-1, 1, 2))
     fits: list[ShapeFit] = []
     for shape in shapes:
@@ -223,12 +270,13 @@ def fit_cylinder(
     min_area_ratio: float = MIN_AREA_RATIO,
     cell_mm: float = 1.0,
     gap_mm: float = 5.0,
+    min_solidity: float = MIN_SOLIDITY,
 ) -> tuple[ShapeFit, ...]:
     """The generic cylindrical shape fit of a curved surface (Sec. III-B-1).
 
     Size parameters (mm): (diameter = 2 x the RANSAC radius, visible length along the axis = the
-    inliers' extent along it). The area ratio is measured in the unrolled surface: the rasterised
-    inlier area over the bounding (arc extent x axial extent) rectangle, accepted when >=
+    inliers' extent along it). The area ratio is measured in the unrolled surface: the detected
+    area (:func:`region_area_mm2`) over the bounding (arc extent x axial extent) rectangle, accepted when >=
     ``min_area_ratio``. Outline (4, 3), m: the visible length's two end points on the axis line
     through the points' mean direction, and back (a segment drawn twice; enough for an overlay).
 
@@ -240,6 +288,7 @@ def fit_cylinder(
         min_area_ratio: acceptance threshold (paper: 0.7).
         cell_mm: raster cell size of the unrolled area, mm.
         gap_mm: sampling gaps closed in the unrolled area, mm.
+        min_solidity: a region at least this convex is measured by its hull.
 
     Returns:
         A 1-tuple with the fit, or () when rejected or fewer than 3 points.
@@ -252,7 +301,7 @@ def fit_cylinder(
     fitted = float(span[0] * span[1])
     if fitted <= 0:
         return ()
-    ratio = detected_area_mm2(uv, cell_mm=cell_mm, gap_mm=gap_mm) / fitted
+    ratio = region_area_mm2(uv, cell_mm=cell_mm, gap_mm=gap_mm, min_solidity=min_solidity) / fitted
     if ratio < min_area_ratio:
         return ()
     a = np.asarray(axis, dtype=np.float64)
@@ -295,6 +344,7 @@ def fit_surface(
     min_area_ratio: float = MIN_AREA_RATIO,
     cell_mm: float = 1.0,
     gap_mm: float = 5.0,
+    min_solidity: float = MIN_SOLIDITY,
 ) -> tuple[ShapeFit, ...]:
     """All accepted generic shape fits of a detected surface (planar shapes, or the cylinder).
 
@@ -306,6 +356,16 @@ def fit_surface(
         if surface.axis is None or surface.radius is None:
             return ()
         axis_point = surface.centroid - surface.radius * surface.normal
-        return fit_cylinder(surface.points, axis_point, surface.axis, surface.radius, min_area_ratio=min_area_ratio, cell_mm=cell_mm, gap_mm=gap_mm)
+        return fit_cylinder(
+            surface.points,
+            axis_point,
+            surface.axis,
+            surface.radius,
+            min_area_ratio=min_area_ratio,
+            cell_mm=cell_mm,
+            gap_mm=gap_mm,
+            min_solidity=min_solidity,
+        )
     frame = plane_frame(surface.centroid, surface.normal)
-    return fit_planar_shapes(project_to_plane_mm(surface.points, frame), min_area_ratio=min_area_ratio, cell_mm=cell_mm, gap_mm=gap_mm, frame=frame)
+    uv = project_to_plane_mm(surface.points, frame)
+    return fit_planar_shapes(uv, min_area_ratio=min_area_ratio, cell_mm=cell_mm, gap_mm=gap_mm, min_solidity=min_solidity, frame=frame)

@@ -58,6 +58,16 @@ class SurfaceParams:
         cylinder_gain: a cylinder must explain this many times the plane's inliers to win: 1.3.
         radius_range_m: accepted cylinder radii, m: (10, 25) mm around the database's 15 mm.
         min_normal_angle_deg: a cylinder hypothesis's two normals must differ by at least this, deg: 15.
+        min_arc_deg: a cylinder's inliers' estimated normals must turn about its axis through at
+            least this (their 10th to 90th percentile angle), deg: 40. A flat strip up to ~20 mm wide
+            lies within ``distance_m`` of a 25 mm-radius cylinder, so distance alone takes a
+            plank's narrow side for a drum; its normals, though, do not turn (a 30 mm cylinder's
+            visible half turns them through ~150 degrees).
+        max_normal_residual_deg: a cylinder's inliers' estimated normals must follow its radial
+            directions: their 75th percentile angle to them at most this, deg: 15. Two faces of a
+            box meeting at an edge fit a cylinder about the edge within ``distance_m`` and turn
+            through 90 degrees, but in two steps: measured over seeds 0-5, real cylinders score
+            8-14 degrees, edge-straddling false ones 17-23.
         depth_jump_m: absolute depth step between 4-neighbours that cuts a component, m: 8 mm.
         depth_jump_rel: relative part of the cut, times the depth: 0.01 (6.5 mm at 0.65 m; the
             larger of the two applies).
@@ -76,6 +86,8 @@ class SurfaceParams:
     cylinder_gain: float = 1.3
     radius_range_m: tuple[float, float] = (0.010, 0.025)
     min_normal_angle_deg: float = 15.0
+    min_arc_deg: float = 40.0
+    max_normal_residual_deg: float = 15.0
     depth_jump_m: float = 0.008
     depth_jump_rel: float = 0.01
     smooth_px: int = 5
@@ -104,10 +116,10 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
     """Cross product over the last axis (np.cross without its per-call overhead)."""
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    out: FloatArray = np.stack(
-        [a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2], a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]],
-        axis=-1,
-    )
+    out: FloatArray = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    np.subtract(a[..., 1] * b[..., 2], a[..., 2] * b[..., 1], out=out[..., 0])
+    np.subtract(a[..., 2] * b[..., 0], a[..., 0] * b[..., 2], out=out[..., 1])
+    np.subtract(a[..., 0] * b[..., 1], a[..., 1] * b[..., 0], out=out[..., 2])
     return out
 
 
@@ -222,7 +234,15 @@ def _cylinder_inliers(p: FloatArray, n: FloatArray, axis: FloatArray, centre: Fl
     return out
 
 
-def _fit_cylinder(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.random.Generator, params: SurfaceParams) -> _Model | None:
+def _fit_cylinder(
+    p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.random.Generator, params: SurfaceParams, need: float = 0.0
+) -> _Model | None:
+    """The best cylinder on points ``p`` (N, 3) with normals ``n`` (N, 3), hypotheses scored on ``sub``; None when none qualifies.
+
+    ``need``: the caller rejects a cylinder with fewer inliers, so one is dropped as soon as its
+    refined inliers are known, before the (costly) arc and residual tests; the random draws are
+    the same either way.
+    """
     r_lo, r_hi = params.radius_range_m
     idx = rng.integers(0, len(p), size=(params.cylinder_iterations, 2))
     p1, p2, n1, n2 = p[idx[:, 0]], p[idx[:, 1]], n[idx[:, 0]], n[idx[:, 1]]
@@ -273,7 +293,39 @@ def _fit_cylinder(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.
         if np.count_nonzero(refined) < np.count_nonzero(inl):
             break
         inl, axis, centre, radius = refined, new_axis, new_centre, new_radius
+    if np.count_nonzero(inl) < need:
+        return None
+    if _normal_arc_deg(n[inl], axis) < params.min_arc_deg or _normal_residual_deg(p[inl], n[inl], axis, centre) > params.max_normal_residual_deg:
+        return None
     return _Model("cylinder", inl, axis.copy(), axis=axis, centre=centre, radius=radius)
+
+
+def _normal_residual_deg(points: FloatArray, normals: FloatArray, axis: FloatArray, centre: FloatArray) -> float:
+    """75th percentile angle (deg) between normals (N, 3) and the cylinder's radial directions at the points (N, 3)."""
+    v = points - centre
+    radial = v - np.outer(v @ axis, axis)
+    radial = radial / np.maximum(np.linalg.norm(radial, axis=1), _EPS)[:, None]
+    cosines = np.clip(np.sum(normals * radial, axis=1), -1.0, 1.0)
+    return float(np.degrees(np.arccos(np.percentile(cosines, 25.0))))
+
+
+def _normal_arc_deg(normals: FloatArray, axis: FloatArray) -> float:
+    """How far normals (N, 3) turn about ``axis``: their 10th-90th percentile angle span, deg.
+
+    Angles are measured from the normals' mean direction across the axis, so a visible arc (less
+    than 180 degrees) never wraps.
+    """
+    if len(normals) < 3:
+        return 0.0
+    across = normals - np.outer(normals @ axis, axis)
+    mean = across.mean(axis=0)
+    if np.linalg.norm(mean) < _EPS:
+        return 180.0
+    e1 = mean / np.linalg.norm(mean)
+    e2 = _cross(axis, e1)
+    angles = np.degrees(np.arctan2(across @ e2, across @ e1))
+    lo, hi = np.percentile(angles, [10.0, 90.0])
+    return float(hi - lo)
 
 
 def _largest_region(rows: NDArray[np.int64], cols: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.bool_]:
@@ -373,15 +425,15 @@ def detect_surfaces(
     uu, vv = np.meshgrid((np.arange(c0, c1) - k.cx) / k.fx, (np.arange(r0, r1) - k.cy) / k.fy)
     z = np.asarray(depth, dtype=np.float64)
     points = np.stack([uu * z, vv * z, z], axis=-1)  # the crop's points, optical frame, m
-    count, labels = cv2.connectedComponents(crop.astype(np.uint8), connectivity=8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(crop.astype(np.uint8), connectivity=8)
     surfaces: list[DetectedSurface] = []
     for label in range(1, count):
-        comp = labels == label
-        if np.count_nonzero(comp) < params.min_points:
+        # The component's area and bounding box from cv2's stats: no full-crop pass per label.
+        x, y, width, height, area = (int(v) for v in stats[label])
+        if area < params.min_points:
             continue
-        cr, cc = np.nonzero(comp)
-        box = (slice(int(cr.min()), int(cr.max()) + 1), slice(int(cc.min()), int(cc.max()) + 1))
-        sub_mask = comp[box]
+        box = (slice(y, y + height), slice(x, x + width))
+        sub_mask = labels[box] == label
         normals = _normals(points[box], sub_mask, params)
         rr, ccs = np.nonzero(sub_mask & np.isfinite(normals[..., 0]))
         p_all = points[box][rr, ccs]
@@ -397,7 +449,8 @@ def detect_surfaces(
             n_plane = int(np.count_nonzero(plane.inliers)) if plane is not None else 0
             # A cylinder must beat the plane by cylinder_gain: impossible when the plane explains enough.
             hopeless = len(live) < params.cylinder_gain * n_plane
-            cylinder = None if hopeless else _fit_cylinder(p, n, sub, rng, params)
+            need = max(params.min_points, params.cylinder_gain * n_plane)
+            cylinder = None if hopeless else _fit_cylinder(p, n, sub, rng, params, need)
             best = plane
             if cylinder is not None:
                 n_cyl = int(np.count_nonzero(cylinder.inliers))
