@@ -1,0 +1,93 @@
+"""Handling skills on the simulated HIRO: a suction lift seals, a put-aside frees the nozzle, a sweep tree runs end to end.
+
+Planning sees only the estimate of a captured frame; the simulator is the world the plans run in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import py_trees
+import pytest
+from clutterbt.executive.load import load_tree
+from clutterbt.executive.testing import run_tree
+from clutterbt.skills.perception.pipeline import estimate_scene
+from clutterbt.skills.planning.commands import PlanFailure
+from clutterbt.skills.planning.place import plan_place_aside
+from clutterbt.skills.planning.scene import PlanningScene
+from clutterbt.skills.planning.suction import SuctionPlan, plan_suction
+
+
+@pytest.fixture(autouse=True)
+def _clear_blackboard() -> Iterator[None]:
+    py_trees.blackboard.Blackboard.clear()
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+@pytest.fixture
+def backend() -> Iterator[Any]:
+    from clutterbt.backends.sim.factory import create
+
+    sim: Any = create({"world": "bin", "seed": 1})
+    yield sim
+    sim.close()
+
+
+def _run(backend: Any, arm: Any, trajectory: Any) -> Any:
+    handle = arm.execute(trajectory)
+    while not handle.status().done:
+        backend.advance(0.05)
+    return handle
+
+
+def test_a_planned_suction_lift_seals_and_a_put_aside_releases_on_the_table(backend: Any) -> None:
+    estimate = estimate_scene(backend.cameras["head"].capture())
+    arm = backend.arms["right"]
+    with PlanningScene.create(backend.description, "bin") as scene:
+        plans = (plan_suction(scene, estimate, obj, arm.state().positions) for obj in estimate.objects)
+        plan = next(p for p in plans if isinstance(p, SuctionPlan))
+        normal = plan.surface.surface.normal
+        assert np.allclose(plan.contact_pose[:3, 2], -normal, atol=1e-6)  # the nozzle axis is the inward normal
+        for motion in (plan.approach, plan.descend):
+            assert _run(backend, arm, motion.trajectory).reason == ""
+        backend.suction.set(True)
+        backend.advance(0.3)
+        _run(backend, arm, plan.lift.trajectory)
+        backend.advance(0.3)
+        assert backend.suction.pressure_kpa() < 60.0
+        assert backend.suction_attached() is not None
+        held = next(o for o in estimate.objects if o.id == plan.object_id)
+        points = np.concatenate([s.surface.points for s in held.surfaces])
+        place = plan_place_aside(scene, estimate.cloud, held.extent, arm.state().positions, held_points=points)
+        assert not isinstance(place, PlanFailure), place
+        _run(backend, arm, place.transfer.trajectory)
+        backend.suction.set(False)
+        backend.advance(0.5)
+        _run(backend, arm, place.retreat.trajectory)
+        assert backend.suction_attached() is None
+        assert abs(place.spot[1]) > 0.2  # outside the bin's rim
+
+
+def test_suction_on_an_object_without_a_flat_upward_face_fails_with_its_reason(backend: Any) -> None:
+    estimate = estimate_scene(backend.cameras["head"].capture())
+    obj = estimate.objects[0]
+    flat_down = type(obj)(obj.id, obj.colour, (), obj.probabilities, obj.pose, obj.extent, obj.pixels)
+    with PlanningScene.create(backend.description, "bin") as scene:
+        result = plan_suction(scene, estimate, flat_down, backend.arms["right"].state().positions)
+    assert isinstance(result, PlanFailure)
+    assert "no flat upward surface" in result.reason
+
+
+def test_the_sweep_tree_sweeps_and_brings_the_plate_home(backend: Any) -> None:
+    tree = load_tree("sweep_once")
+    result, _ = run_tree(tree, backend=backend)
+    assert result.outcome == "SUCCESS", result.reason
+    home = np.array([backend.description.home[j] for j in backend.description.arms["left"].joints])
+    assert np.allclose(backend.arms["left"].state().positions, home, atol=0.02)
+
+
+def test_the_lift_tree_validates() -> None:
+    assert load_tree("lift_once").resolved is not None
