@@ -20,7 +20,7 @@ The steps, and why:
 3. OMPL plans in a ``RealVectorStateSpace`` bounded by the joint limits. Its motion validator checks
    segments at a fraction of the space's maximum extent; ``resolution_rad`` is converted to that
    fraction. An approximate solution is a failure (it does not reach the goal).
-4. The solution is simplified (``SimpleSetup.simplifySolution``, shortcutting and vertex reduction:
+4. The solution is simplified (one ``PathSimplifier.ropeShortcutPath`` and a ``reduceVertices``:
    fewer vias matter, because the timing stops at every via), then every segment is re-checked
    densely with ``is_valid`` — the simplifier's output is not trusted blindly. If the simplified path
    fails the re-check, the raw (also re-checked) solution is used instead.
@@ -293,12 +293,16 @@ def _solve_with_ompl(
     raw = _states(setup.getSolutionPath(), dim)
     simplified = None
     if simplify:
-        # Duration 0: simplify until convergence (OMPL's simplifyMax), not until a deadline, so
-        # the result does not depend on the machine's speed.
-        setup.simplifySolution(0.0)
+        # One deterministic rope shortcut and a vertex reduction, not simplifyMax: simplifyMax repeats
+        # until nothing improves and cost 72 % of a bin-scene query (its validity checks); this pair
+        # measured 2.4x faster per query with paths as short (clutterbt bench motion, ompl.*).
+        path = setup.getSolutionPath()
+        simplifier = og.PathSimplifier(info)
+        simplifier.ropeShortcutPath(path)
+        simplifier.reduceVertices(path)
         if errors:
             raise errors[0]
-        simplified = _states(setup.getSolutionPath(), dim)
+        simplified = _states(path, dim)
     return raw, simplified
 
 
