@@ -88,14 +88,28 @@ def container_mask(
 
 def valid_world_points(frame: RGBDFrame) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """``frame.points_world()`` (valid points (N, 3), world, m, and their (H, W) mask), computed on the valid pixels only."""
-    depth = np.asarray(frame.depth, dtype=np.float64)
+    depth = np.asarray(frame.depth)
     valid = np.isfinite(depth)
-    rows, cols = np.nonzero(valid)
     k = frame.intrinsics
-    d = depth[rows, cols]
-    cam = np.stack([(cols.astype(np.float64) - k.cx) / k.fx * d, (rows.astype(np.float64) - k.cy) / k.fy * d, d], axis=1)
+    h, w = depth.shape
+    # Boolean selection (row-major, the order of np.nonzero) instead of (rows, cols) indexing, float64
+    # only on the valid pixels, and the rays' (u - cx) / fx once per column and row (the same
+    # float64 operations as per pixel, so the same values).
+    d = depth[valid].astype(np.float64)
+    ray_x = np.broadcast_to(((np.arange(w, dtype=np.float64) - k.cx) / k.fx)[None, :], (h, w))
+    ray_y = np.broadcast_to(((np.arange(h, dtype=np.float64) - k.cy) / k.fy)[:, None], (h, w))
+    cam = (ray_x[valid] * d, ray_y[valid] * d, d)
     t = np.asarray(frame.T_world_camera, dtype=np.float64)
-    points: NDArray[np.float64] = cam @ t[:3, :3].T + t[:3, 3]
+    # cam @ R.T + t written out on contiguous columns: a (N, 3) x (3, 3) product is a poor fit for
+    # BLAS (~1.5x slower, and threaded when the BLAS pool is); equal to it within 1-2 ulp.
+    columns = []
+    for i in range(3):
+        column = cam[0] * t[i, 0]
+        column += cam[1] * t[i, 1]
+        column += cam[2] * t[i, 2]
+        column += t[i, 3]
+        columns.append(column)
+    points: NDArray[np.float64] = np.stack(columns, axis=1)
     return points, valid
 
 
@@ -158,15 +172,18 @@ def colour_clusters(
     rgb = rgb_on_depth(frame)
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)  # uint8: H in [0, 180) (degrees / 2), S and V in [0, 255]
     rows, cols = np.nonzero(mask)
-    pix = hsv[rows, cols].astype(np.float32)
-    hue = pix[:, 0] * 2.0
+    pix = hsv[rows, cols]
     ok = (pix[:, 1] >= min_saturation * 255.0) & (pix[:, 2] >= min_value * 255.0)
     names = list(colours)
     hues = database_hues(colours)
     centres = np.array([hues[n] for n in names], dtype=np.float32)
+    # The nearest colour and signed hue offset depend on H (uint8) alone: computed once per
+    # H value (the same float32 arithmetic as per pixel) and looked up.
+    hue = np.arange(256, dtype=np.float32) * 2.0  # every uint8 (cv2 gives 0..179)
     diff = (hue[:, None] - centres[None, :] + 180.0) % 360.0 - 180.0  # signed, in [-180, 180)
-    nearest = np.argmin(np.abs(diff), axis=1)
-    signed = diff[np.arange(len(hue)), nearest]
+    nearest_of_h = np.argmin(np.abs(diff), axis=1)
+    signed_of_h = diff[np.arange(len(hue)), nearest_of_h]
+    nearest, signed = nearest_of_h[pix[:, 0]], signed_of_h[pix[:, 0]]
     ok &= np.abs(signed) <= max_hue_distance_deg
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (opening_px, opening_px)) if opening_px > 1 else None
     clusters: list[ColourCluster] = []

@@ -42,7 +42,7 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import ConvexHull, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from .occlusion import cylinder_axis_point
 from .types import DetectedSurface, FloatArray, SurfaceIdentity
@@ -84,7 +84,7 @@ def cluster_surfaces(
             i = parent[i]
         return i
 
-    # Each surface's points, KD-tree and bounding box once, not once per pair.
+    # Each surface's points and bounding box once, not once per pair (its KD-tree once, when needed).
     prepared = [_Prepared.of(identity.surface) for identity in identities]
     # Exact pruning before the KD-tree test: two surfaces whose axis-aligned bounding boxes are
     # max_gap_mm or more apart cannot have a point pair closer than that (surfaces_join says no).
@@ -94,7 +94,7 @@ def cluster_surfaces(
             if find(i) == find(j):
                 continue
             a, b = prepared[i], prepared[j]
-            if a.surface.colour != b.surface.colour or a.tree is None or b.tree is None:
+            if a.surface.colour != b.surface.colour or len(a.points) == 0 or len(b.points) == 0:
                 continue
             separation = np.maximum(np.maximum(a.lo - b.hi, b.lo - a.hi), 0.0)
             if float(np.sqrt(separation @ separation)) >= gap:
@@ -134,17 +134,21 @@ class _Prepared:
     def __init__(self, surface: DetectedSurface, points: FloatArray, tree: cKDTree | None) -> None:
         self.surface = surface
         self.points = points
-        self.tree = tree
+        self._tree = tree
         self.lo: FloatArray = points.min(axis=0) if len(points) else np.zeros(3)
         self.hi: FloatArray = points.max(axis=0) if len(points) else np.zeros(3)
         self._axis_point: FloatArray | None = None
 
     @classmethod
     def of(cls, surface: DetectedSurface, tree: cKDTree | None = None) -> _Prepared:
-        points = _points(surface)
-        if tree is None and len(points):
-            tree = cKDTree(points)
-        return cls(surface, points, tree)
+        return cls(surface, _points(surface), tree)
+
+    @property
+    def tree(self) -> cKDTree:
+        """The points' KD-tree, built on first use (most surfaces never pass the box test); needs points."""
+        if self._tree is None:
+            self._tree = cKDTree(self.points)
+        return self._tree
 
     def normal_at(self, points: FloatArray) -> FloatArray:
         """:func:`_normal_at` with the cylinder's axis point computed once."""
@@ -156,7 +160,7 @@ class _Prepared:
 def _join(a: _Prepared, b: _Prepared, max_gap_mm: float, max_angle_deg: float, angle_tol_deg: float, convex_tol_mm: float) -> bool:
     """:func:`surfaces_join` on prepared surfaces (colours already compared)."""
     pa, pb = a.points, b.points
-    if len(pa) == 0 or len(pb) == 0 or a.tree is None or b.tree is None:
+    if len(pa) == 0 or len(pb) == 0:
         return False
     gap = max_gap_mm / 1000.0
     # Only a's points within gap of b's bounding box can be within gap of b's points: the bounded
@@ -227,7 +231,9 @@ def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) ->
 
 def _points(surface: DetectedSurface) -> FloatArray:
     """The surface's points (N, 3), world, m, finite only."""
-    pts = np.asarray(surface.points, dtype=np.float64).reshape(-1, 3)
+    pts: FloatArray = np.asarray(surface.points, dtype=np.float64).reshape(-1, 3)
+    if np.isfinite(pts).all():  # the usual case: no row filter, no copy
+        return pts
     finite: FloatArray = pts[np.all(np.isfinite(pts), axis=1)]
     return finite
 
@@ -280,21 +286,30 @@ def _area(surface: DetectedSurface) -> float:
     return _hull_area(coords, len(pts))
 
 
-def _hull_area(coords: FloatArray, count: int) -> float:
-    """Area of the convex hull of ``coords`` (N, 2), m^2 (``1e-12 * count`` when degenerate).
+def _hull_vertices(coords: FloatArray) -> NDArray[np.int64] | None:
+    """Indices of the convex hull's vertices (in cyclic order) of ``coords`` (N, 2); None when degenerate (fewer than 3).
 
-    The hull's vertices come from ``cv2.convexHull`` (on coordinates shifted and scaled to [0, 1]
-    for float32), its area from the float64 shoelace over them: the same area as scipy's
-    ``ConvexHull(coords).volume`` to rounding, at a tenth of the cost.
+    ``cv2.convexHull`` on the coordinates shifted and scaled to [0, 1] for its float32 (about a
+    tenth of scipy's ``ConvexHull``'s cost); the same vertices but for points within float32
+    rounding (~1e-7 of the extent) of the hull's edges.
     """
     if len(coords) < 3 or not np.all(np.isfinite(coords)):
-        return 1e-12 * count
+        return None
     low = coords.min(axis=0)
     scale = float(np.max(coords.max(axis=0) - low))
     if scale < 1e-12:
-        return 1e-12 * count
+        return None
     hull = np.asarray(cv2.convexHull(((coords - low) / scale).astype(np.float32), returnPoints=False), dtype=np.int64).reshape(-1)
-    if len(hull) < 3:
+    return hull if len(hull) >= 3 else None
+
+
+def _hull_area(coords: FloatArray, count: int) -> float:
+    """Area of the convex hull of ``coords`` (N, 2), m^2 (``1e-12 * count`` when degenerate).
+
+    The float64 shoelace over :func:`_hull_vertices`: scipy's ``ConvexHull(coords).volume`` to rounding.
+    """
+    hull = _hull_vertices(coords)
+    if hull is None:
         return 1e-12 * count
     polygon = coords[hull]
     x, y = polygon[:, 0], polygon[:, 1]
@@ -304,14 +319,15 @@ def _hull_area(coords: FloatArray, count: int) -> float:
 
 def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
     """Unit 2-D direction (2,) of the longer side of the minimum-area rectangle around ``coords`` (N, 2)."""
-    try:
-        hull = coords[ConvexHull(coords).vertices]
-    except (QhullError, ValueError):
+    hull_index = _hull_vertices(coords)
+    if hull_index is not None:
+        hull = coords[hull_index]
+    else:
         centred = coords - coords.mean(axis=0)
         _, _, vt = np.linalg.svd(centred, full_matrices=False)
         first: FloatArray = vt[0]
         return first
-    edges = np.roll(hull, -1, axis=0) - hull
+    edges = np.concatenate([hull[1:], hull[:1]], axis=0) - hull  # np.roll(hull, -1, axis=0) - hull
     lengths = np.linalg.norm(edges, axis=1)
     edges, lengths = edges[lengths > 1e-12], lengths[lengths > 1e-12]
     best: tuple[float, FloatArray] | None = None

@@ -28,6 +28,7 @@ Nothing here reads the simulator; the only state is in the arguments.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -116,10 +117,24 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
     """Cross product over the last axis (np.cross without its per-call overhead)."""
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    out: FloatArray = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    np.subtract(a[..., 1] * b[..., 2], a[..., 2] * b[..., 1], out=out[..., 0])
-    np.subtract(a[..., 2] * b[..., 0], a[..., 0] * b[..., 2], out=out[..., 1])
-    np.subtract(a[..., 0] * b[..., 1], a[..., 1] * b[..., 0], out=out[..., 2])
+    out: FloatArray = np.stack(
+        [a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2], a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]],
+        axis=-1,
+    )
+    return out
+
+
+def _cross3(a: FloatArray, b: FloatArray) -> FloatArray:
+    """:func:`_cross` of two 3-vectors (same arithmetic), without the stacking's overhead."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _unit3(v: FloatArray) -> FloatArray:
+    """:func:`_unit` of one 3-vector (the same sum of squares, in the same order)."""
+    x, y, z = float(v[0]), float(v[1]), float(v[2])
+    out: FloatArray = v / max(math.sqrt(x * x + y * y + z * z), _EPS)
     return out
 
 
@@ -152,23 +167,28 @@ def _normals(points: FloatArray, mask: NDArray[np.bool_], params: SurfaceParams)
     filled = np.where(mask[..., None], points, 0.0)
     k = (params.smooth_px, params.smooth_px)
     weight = cv2.boxFilter(w, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
-    summed = np.stack([cv2.boxFilter(filled[..., i], -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT) for i in range(3)], axis=-1)
+    # One 3-channel call: cv2 filters each channel exactly as a separate call would.
+    summed = np.asarray(cv2.boxFilter(filled, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT), dtype=np.float64).reshape(points.shape)
     smooth = np.where(mask[..., None], summed / np.maximum(weight, _EPS)[..., None], np.nan)
     s = params.normal_step_px
 
     def diff(axis: int) -> FloatArray:
+        """Central differences ``s`` px apart along ``axis`` where both sides are known, else the known one-sided one."""
         fwd = np.full_like(smooth, np.nan)
         bwd = np.full_like(smooth, np.nan)
+        step = smooth[:, s:] - smooth[:, :-s] if axis == 1 else smooth[s:] - smooth[:-s]
         if axis == 1:
-            fwd[:, :-s] = smooth[:, s:] - smooth[:, :-s]
-            bwd[:, s:] = smooth[:, s:] - smooth[:, :-s]
+            fwd[:, :-s] = step
+            bwd[:, s:] = step
         else:
-            fwd[:-s] = smooth[s:] - smooth[:-s]
-            bwd[s:] = smooth[s:] - smooth[:-s]
+            fwd[:-s] = step
+            bwd[s:] = step
         ok_f = np.isfinite(fwd[..., 0])
-        ok_b = np.isfinite(bwd[..., 0])
-        central = 0.5 * (fwd + bwd)
-        out: FloatArray = np.where((ok_f & ok_b)[..., None], central, np.where(ok_f[..., None], fwd, bwd))
+        both = (ok_f & np.isfinite(bwd[..., 0]))[..., None]
+        out: FloatArray = np.where(ok_f[..., None], fwd, bwd)
+        central = fwd + bwd
+        central *= 0.5
+        np.copyto(out, central, where=both)
         return out
 
     n = _cross(diff(1), diff(0))
@@ -189,9 +209,15 @@ def _fit_plane(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.ran
     normals = _unit(normals[good])
     a = a[good]
     ps, ns = p[sub], n[sub]
-    dist = np.abs(ps @ normals.T - np.sum(a * normals, axis=1))
-    align = np.abs(ns @ normals.T)
-    score = np.count_nonzero((dist < params.distance_m) & (align > cos_tol), axis=0)
+    # (M, K) point-to-plane distances and normal alignments, in place (the same operations).
+    dist = ps @ normals.T
+    dist -= np.sum(a * normals, axis=1)
+    np.abs(dist, out=dist)
+    hit = dist < params.distance_m
+    align = ns @ normals.T
+    np.abs(align, out=align)
+    hit &= align > cos_tol
+    score = np.count_nonzero(hit, axis=0)
     best = int(np.argmax(score))
     normal, point = normals[best], a[best]
 
@@ -205,8 +231,11 @@ def _fit_plane(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.ran
             break
         q = p[inl]
         centre = q.mean(axis=0)
-        _, _, vt = np.linalg.svd(q - centre, full_matrices=False)
-        normal = vt[2]
+        # The least-squares normal: the scatter matrix's least eigenvector (the centred points'
+        # last right singular vector, up to rounding; a 3x3 eigh is ~3x cheaper than the N x 3 SVD).
+        rel = q - centre
+        _, vecs = np.linalg.eigh(rel.T @ rel)
+        normal = vecs[:, 0]
         refined = inliers(normal, -float(centre @ normal))
         if np.count_nonzero(refined) < np.count_nonzero(inl):
             break
@@ -266,13 +295,30 @@ def _fit_cylinder(
         return None
     axes, centres, radii = axes[valid], centres[valid], radii[valid]
     ps, ns = p[sub], n[sub]
-    # (M, K) matrices, M points by K hypotheses: v = ps - c, along = v.a, perp = v - along a.
-    along = ps @ axes.T - np.sum(centres * axes, axis=1)
-    v2 = np.sum(ps * ps, axis=1)[:, None] - 2.0 * (ps @ centres.T) + np.sum(centres * centres, axis=1)
-    dist = np.sqrt(np.maximum(v2 - along * along, 0.0))
-    n_dot_v = np.sum(ns * ps, axis=1)[:, None] - ns @ centres.T
-    cos_r = (n_dot_v - along * (ns @ axes.T)) / np.maximum(dist, _EPS)
-    score = np.count_nonzero((np.abs(dist - radii) < params.distance_m) & (cos_r > np.cos(np.radians(params.normal_deg))), axis=0)
+    # (M, K) matrices, M points by K hypotheses: v = ps - c, along = v.a, perp = v - along a;
+    # dist = |perp|, cos_r = n.perp / dist. In place, in the same operation order as the plain
+    # expressions (bit-identical), to spare a dozen (M, K) temporaries.
+    along = ps @ axes.T
+    along -= np.sum(centres * axes, axis=1)
+    dist = ps @ centres.T
+    dist *= -2.0
+    dist += np.sum(ps * ps, axis=1)[:, None]
+    dist += np.sum(centres * centres, axis=1)  # |v|^2
+    tmp = along * along
+    dist -= tmp
+    np.maximum(dist, 0.0, out=dist)
+    np.sqrt(dist, out=dist)
+    cos_r = ns @ centres.T
+    np.subtract(np.sum(ns * ps, axis=1)[:, None], cos_r, out=cos_r)  # n.v
+    np.multiply(along, ns @ axes.T, out=tmp)
+    cos_r -= tmp
+    np.maximum(dist, _EPS, out=tmp)
+    cos_r /= tmp
+    np.subtract(dist, radii, out=tmp)
+    np.abs(tmp, out=tmp)
+    hit = tmp < params.distance_m
+    hit &= cos_r > np.cos(np.radians(params.normal_deg))
+    score = np.count_nonzero(hit, axis=0)
     best = int(np.argmax(score))
     axis, centre, radius = axes[best], centres[best], float(radii[best])
     inl = _cylinder_inliers(p, n, axis, centre, radius, params)
@@ -282,8 +328,8 @@ def _fit_cylinder(
         nn = n[inl]
         _, vecs = np.linalg.eigh(nn.T @ nn)
         new_axis = vecs[:, 0]
-        u = _unit(_cross(new_axis, np.array([1.0, 0.0, 0.0] if abs(new_axis[0]) < 0.9 else [0.0, 1.0, 0.0])))
-        w = _cross(new_axis, u)
+        u = _unit3(_cross3(new_axis, np.array([1.0, 0.0, 0.0] if abs(new_axis[0]) < 0.9 else [0.0, 1.0, 0.0])))
+        w = _cross3(new_axis, u)
         q = p[inl]
         c2, new_radius = _circle_fit(np.column_stack([q @ u, q @ w]))
         if not r_lo <= new_radius <= r_hi:
@@ -322,7 +368,7 @@ def _normal_arc_deg(normals: FloatArray, axis: FloatArray) -> float:
     if np.linalg.norm(mean) < _EPS:
         return 180.0
     e1 = mean / np.linalg.norm(mean)
-    e2 = _cross(axis, e1)
+    e2 = _cross3(axis, e1)
     angles = np.degrees(np.arctan2(across @ e2, across @ e1))
     lo, hi = np.percentile(angles, [10.0, 90.0])
     return float(hi - lo)
@@ -351,8 +397,8 @@ def _hull_2d(xy: FloatArray) -> NDArray[np.int64]:
 
 
 def _basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
-    u = _unit(_cross(normal, np.array([1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])))
-    return u, _cross(normal, u)
+    u = _unit3(_cross3(normal, np.array([1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])))
+    return u, _cross3(normal, u)
 
 
 def _surface(model: _Model, points_c: FloatArray, pixels: NDArray[np.int64], frame: RGBDFrame, colour: str, surface_id: int) -> DetectedSurface:
@@ -378,8 +424,8 @@ def _surface(model: _Model, points_c: FloatArray, pixels: NDArray[np.int64], fra
     rel = world - centre
     along = rel @ axis
     radial_c = centroid - centre - float((centroid - centre) @ axis) * axis
-    e1 = _unit(radial_c) if np.linalg.norm(radial_c) > _EPS else _basis(axis)[0]
-    e2 = _cross(axis, e1)
+    e1 = _unit3(radial_c) if np.linalg.norm(radial_c) > _EPS else _basis(axis)[0]
+    e2 = _cross3(axis, e1)
     theta = np.arctan2(rel @ e2, rel @ e1)
     unrolled = np.column_stack([model.radius * theta, along])
     hull = _hull_2d(unrolled)
@@ -415,10 +461,11 @@ def detect_surfaces(
     mask = mask & np.isfinite(frame.depth)
     if np.count_nonzero(mask) < params.min_points:
         return []
-    rows_all, cols_all = np.nonzero(mask)
+    # The mask's bounding box from its row and column projections (cheaper than np.nonzero).
+    rows_any, cols_any = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     pad = params.smooth_px + params.normal_step_px
-    r0, c0 = max(int(rows_all.min()) - pad, 0), max(int(cols_all.min()) - pad, 0)
-    r1, c1 = min(int(rows_all.max()) + pad + 1, mask.shape[0]), min(int(cols_all.max()) + pad + 1, mask.shape[1])
+    r0, c0 = max(int(rows_any[0]) - pad, 0), max(int(cols_any[0]) - pad, 0)
+    r1, c1 = min(int(rows_any[-1]) + pad + 1, mask.shape[0]), min(int(cols_any[-1]) + pad + 1, mask.shape[1])
     depth = frame.depth[r0:r1, c0:c1]
     crop = _depth_cut(depth, mask[r0:r1, c0:c1], params)
     k = frame.intrinsics

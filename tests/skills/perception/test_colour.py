@@ -125,3 +125,22 @@ def test_sim_frame_clusters_are_the_blocks_colours(sim_frame: tuple[RGBDFrame, l
         assert not (union & cluster.mask).any()  # disjoint
         union |= cluster.mask
     assert union.sum() > 0.6 * mask.sum()  # most of the container's contents are blocks, not bin
+
+
+def test_world_points_match_the_matrix_product() -> None:
+    from clutterbt.skills.perception.colour import valid_world_points
+
+    rng = np.random.default_rng(0)
+    h, w = KINECT_V2_DEPTH.height, KINECT_V2_DEPTH.width
+    depth = rng.uniform(0.4, 0.9, size=(h, w)).astype(np.float32)
+    depth[rng.random((h, w)) < 0.1] = np.nan
+    t = _looking_down()
+    t[:3, :3] = t[:3, :3] @ np.array([[0.8, -0.6, 0.0], [0.6, 0.8, 0.0], [0.0, 0.0, 1.0]])  # not axis-aligned
+    frame = RGBDFrame(rgb=np.zeros((h, w, 3), np.uint8), depth=depth, intrinsics=KINECT_V2_DEPTH, T_world_camera=t, stamp=0.0, camera="test")
+    points, valid = valid_world_points(frame)
+    rows, cols = np.nonzero(np.isfinite(depth))
+    k = KINECT_V2_DEPTH
+    d = depth[rows, cols].astype(np.float64)
+    cam = np.stack([(cols - k.cx) / k.fx * d, (rows - k.cy) / k.fy * d, d], axis=1)
+    assert np.array_equal(valid, np.isfinite(depth))
+    np.testing.assert_allclose(points, cam @ t[:3, :3].T + t[:3, 3], rtol=0.0, atol=1e-15)

@@ -192,3 +192,19 @@ def test_pose_and_extent_recover_a_box(size: tuple[float, float, float], yaw: fl
 def test_pose_of_nothing_is_an_error() -> None:
     with pytest.raises(ValueError, match="at least one"):
         object_pose_extent([])
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_hull_area_matches_scipy(seed: int) -> None:
+    from clutterbt.skills.perception.objects import _hull_area
+    from scipy.spatial import ConvexHull
+
+    coords = np.random.default_rng(seed).normal(size=(200, 2)) * 0.03 + 0.4
+    assert _hull_area(coords, len(coords)) == pytest.approx(ConvexHull(coords).volume, rel=1e-9)
+
+
+def test_hull_area_of_collinear_points_is_the_count_fallback() -> None:
+    from clutterbt.skills.perception.objects import _hull_area
+
+    coords = np.column_stack([np.linspace(0.0, 0.1, 20), np.zeros(20)])
+    assert _hull_area(coords, 20) == pytest.approx(20e-12)

@@ -201,3 +201,34 @@ def test_cylinder_under_a_bar_is_occluded() -> None:
     depth, label, pts = render([CYL, bar])
     surface = cylinder_surface(pts, label == 0, CYL, 60.0)
     assert is_occluded(surface, frame_of(depth))
+
+
+def _offset_polygon_loop(polygon: NDArray[np.float64], offset: float, spacing: float) -> NDArray[np.float64]:
+    """The per-edge loop the vectorised ring sampling replaced (the reference)."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    if 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)) < 0:
+        polygon = polygon[::-1]
+    samples = []
+    for a, b in zip(polygon, np.roll(polygon, -1, axis=0), strict=True):
+        d = b - a
+        length = float(np.hypot(d[0], d[1]))
+        if length < 1e-9:
+            continue
+        outward = np.array([d[1], -d[0]]) / length
+        n = max(1, round(length / spacing))
+        s = (np.arange(n) + 0.5) / n
+        samples.append(a + s[:, None] * d + offset * outward)
+    return np.concatenate(samples, axis=0) if samples else np.zeros((0, 2))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_vectorised_ring_sampling_matches_the_per_edge_loop_exactly(seed: int) -> None:
+    from clutterbt.skills.perception.occlusion import _offset_polygon
+
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(30, 2)) * 0.02
+    polygon = points[ConvexHull(points).vertices]
+    if seed % 2:
+        polygon = polygon[::-1]  # clockwise input is reversed first
+    polygon = np.concatenate([polygon, polygon[:1]], axis=0)  # a repeated vertex: a zero-length edge
+    assert np.array_equal(_offset_polygon(polygon, 0.006, 0.002), _offset_polygon_loop(polygon, 0.006, 0.002))

@@ -223,3 +223,12 @@ def test_full_bin_timing(stage: Stage) -> None:
     print(f"\ncolour_clusters + detect_surfaces on the full bin (28 blocks, seed 0): {1e3 * best:.1f} ms, {len(surfaces)} surfaces")
     assert len(surfaces) >= 15
     assert best < 1.0  # generous bound for loaded CI machines; the target (50 ms) is reported, not asserted
+
+
+def test_scalar_cross_and_unit_are_bit_identical_to_the_batched_ones() -> None:
+    from clutterbt.skills.perception.surfaces import _cross, _cross3, _unit, _unit3
+
+    rng = np.random.default_rng(0)
+    for a, b in rng.normal(size=(50, 2, 3)):
+        assert np.array_equal(_cross3(a, b), _cross(a, b))
+        assert np.array_equal(_unit3(a), _unit(a))
