@@ -28,7 +28,7 @@ from .kinematics import arm_chain, cartesian_path, linear_tool_path, solve_ik
 from .motion import plan_joint_path
 from .paths import thin_path
 from .scene import PlanningScene
-from .timing import time_path
+from .timing import timed_motion
 
 __all__ = ["PlaceParams", "PlacePlan", "aside_spots", "plan_place_aside"]
 
@@ -97,11 +97,6 @@ def aside_spots(params: PlaceParams = PlaceParams(), bin: BinGeometry = BIN, tab
             if bool(table.on_top(np.array([[x, y]]), margin=0.05)[0]):
                 spots.append(np.array([x, y, 0.0]))
     return spots
-
-
-def _timed(scene: PlanningScene, arm: str, path: FloatArray, label: str) -> ArmMotion:
-    trajectory = time_path(path, scene.model.arms[arm].joints, scene.model.joint_limits)
-    return ArmMotion(arm=arm, trajectory=trajectory, path=path, label=label)
 
 
 def plan_place_aside(
@@ -183,8 +178,8 @@ def plan_place_aside(
             path = transfer.path if raise_path is None else np.vstack([raise_path, transfer.path[1:]])
             return PlacePlan(
                 spot=spot,
-                transfer=_timed(scene, arm, path, "transfer"),
-                retreat=_timed(scene, arm, thin_path(up.path), "retreat"),
+                transfer=timed_motion(scene.model, arm, path, "transfer"),
+                retreat=timed_motion(scene.model, arm, thin_path(up.path), "retreat"),
                 tried=tuple(tried),
             )
     finally:

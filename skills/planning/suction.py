@@ -43,7 +43,7 @@ from .kinematics import ArmChain, arm_chain, cartesian_path, linear_tool_path, s
 from .motion import plan_joint_path
 from .paths import thin_path
 from .scene import PlanningScene
-from .timing import time_path
+from .timing import timed_motion
 
 __all__ = ["SuctionParams", "SuctionPlan", "contact_point", "nozzle_column", "nozzle_pose", "plan_suction", "suction_surfaces"]
 
@@ -166,12 +166,6 @@ def nozzle_pose(point: FloatArray, normal: FloatArray, yaw_rad: float) -> FloatA
     return pose
 
 
-def _timed(arm: str, model: RobotModel, path: FloatArray, label: str, scale: float = 1.0) -> ArmMotion:
-    joints = model.arms[arm].joints
-    trajectory = time_path(path, joints, model.joint_limits, velocity_scale=scale, acceleration_scale=scale)
-    return ArmMotion(arm=arm, trajectory=trajectory, path=np.asarray(path, dtype=np.float64), label=label)
-
-
 def _straight(
     model: RobotModel, arm: str, chain: ArmChain, scene: PlanningScene, q: FloatArray, direction: FloatArray, distance: float, step: float
 ) -> tuple[FloatArray | None, str]:
@@ -260,9 +254,9 @@ def plan_suction(
                 surface=surface,
                 contact_pose=contact,
                 yaw_deg=yaw,
-                approach=_timed(arm, model, approach.path, "approach"),
-                descend=_timed(arm, model, descend, "descend", params.slow_scale),
-                lift=_timed(arm, model, lift, "lift", params.slow_scale),
+                approach=timed_motion(model, arm, approach.path, "approach"),
+                descend=timed_motion(model, arm, descend, "descend", params.slow_scale),
+                lift=timed_motion(model, arm, lift, "lift", params.slow_scale),
                 tried=tuple(tried),
             )
     return PlanFailure(f"suction: no collision-free approach, descent and lift for object {obj.id} ({len(tried)} candidates)", tuple(tried))

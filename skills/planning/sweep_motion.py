@@ -31,7 +31,7 @@ from .motion import plan_joint_path
 from .paths import thin_path
 from .scene import PlanningScene
 from .sweep import SweepCandidate, SweepChoice
-from .timing import time_path
+from .timing import timed_motion
 
 __all__ = ["SweepMotion", "SweepMotionParams", "plan_sweep_motion"]
 
@@ -87,12 +87,6 @@ class SweepMotion:
     def motions(self) -> tuple[ArmMotion, ...]:
         """The four motions in order."""
         return (self.approach, self.enter, self.sweep, self.retreat)
-
-
-def _timed(scene: PlanningScene, arm: str, path: FloatArray, label: str, scale: float = 1.0) -> ArmMotion:
-    joints = scene.model.arms[arm].joints
-    trajectory = time_path(path, joints, scene.model.joint_limits, velocity_scale=scale, acceleration_scale=scale)
-    return ArmMotion(arm=arm, trajectory=trajectory, path=path, label=label)
 
 
 def _follow(
@@ -177,10 +171,10 @@ def plan_sweep_motion(
         return SweepMotion(
             candidate=candidate,
             index=index,
-            approach=_timed(scene, arm, approach, "approach"),
-            enter=_timed(scene, arm, enter, "enter", params.sweep_scale),
-            sweep=_timed(scene, arm, sweep, "sweep", params.sweep_scale),
-            retreat=_timed(scene, arm, retreat, "retreat"),
+            approach=timed_motion(scene.model, arm, approach, "approach"),
+            enter=timed_motion(scene.model, arm, enter, "enter", params.sweep_scale),
+            sweep=timed_motion(scene.model, arm, sweep, "sweep", params.sweep_scale),
+            retreat=timed_motion(scene.model, arm, retreat, "retreat"),
             tried=tuple(tried),
         )
     return PlanFailure(f"sweep: none of {len(tried)} candidates could be planned", tuple(tried))

@@ -32,11 +32,13 @@ import time
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from clutterbt.backends.robot_model import JointLimits
+from clutterbt.backends.robot_model import JointLimits, RobotModel
 from clutterbt.backends.types import JointTrajectory
 from numpy.typing import NDArray
 
-__all__ = ["DUPLICATE_TOLERANCE", "MIN_PHASE_S", "benchmark_timing", "time_path"]
+from .commands import ArmMotion
+
+__all__ = ["DUPLICATE_TOLERANCE", "MIN_PHASE_S", "benchmark_timing", "time_path", "timed_motion"]
 
 FloatArray = NDArray[np.float64]
 
@@ -192,3 +194,13 @@ def benchmark_timing(runs: int = 200, *, waypoints: int = 10, seed: int = 0) -> 
         time_path(path, names, limits)
         samples.append((time.perf_counter() - began) * 1e3)
     return float(statistics.median(samples))
+
+
+def timed_motion(model: RobotModel, arm: str, path: NDArray[np.float64], label: str = "", scale: float = 1.0) -> ArmMotion:
+    """An :class:`~.commands.ArmMotion` of ``arm``: ``path`` (N, J) rad timed by :func:`time_path` with the model's limits.
+
+    ``scale`` scales velocity and acceleration (and so jerk) together: below 1 for gentle motions.
+    """
+    rows = np.asarray(path, dtype=np.float64)
+    trajectory = time_path(rows, model.arms[arm].joints, model.joint_limits, velocity_scale=scale, acceleration_scale=scale)
+    return ArmMotion(arm=arm, trajectory=trajectory, path=rows, label=label)
