@@ -102,14 +102,15 @@ def valid_world_points(frame: RGBDFrame) -> tuple[NDArray[np.float64], NDArray[n
     t = np.asarray(frame.T_world_camera, dtype=np.float64)
     # cam @ R.T + t written out on contiguous columns: a (N, 3) x (3, 3) product is a poor fit for
     # BLAS (~1.5x slower, and threaded when the BLAS pool is); equal to it within 1-2 ulp.
-    columns = []
+    # Column-major (N, 3): each world coordinate is written, and read by container_mask's tests,
+    # contiguously; row selections (points[rows]) work as on any (N, 3) array.
+    points: NDArray[np.float64] = np.empty((len(d), 3), order="F")
     for i in range(3):
-        column = cam[0] * t[i, 0]
+        column = points[:, i]
+        np.multiply(cam[0], t[i, 0], out=column)
         column += cam[1] * t[i, 1]
         column += cam[2] * t[i, 2]
         column += t[i, 3]
-        columns.append(column)
-    points: NDArray[np.float64] = np.stack(columns, axis=1)
     return points, valid
 
 

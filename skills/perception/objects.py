@@ -177,11 +177,29 @@ def _join(a: _Prepared, b: _Prepared, max_gap_mm: float, max_angle_deg: float, a
     if np.degrees(np.arccos(cos_angle)) > max_angle_deg + angle_tol_deg:
         return False
     tol = convex_tol_mm / 1000.0
-    _, nearest_in_a = a.tree.query(pb, k=1)
-    if _signed_front(a, pb, nearest_in_a) > tol:
-        return False
-    _, nearest_in_b = b.tree.query(pa, k=1)
-    return _signed_front(b, pa, nearest_in_b) <= tol
+    return _convex_from(a, pb, tol) and _convex_from(b, pa, tol)
+
+
+def _convex_from(own: _Prepared, other_points: FloatArray, tol: float) -> bool:
+    """Whether ``other_points`` (M, 3) lie at most ``tol`` m in front of ``own`` (:func:`_signed_front` <= tol).
+
+    For a plane the nearest-neighbour query is skipped when bounds decide: the anchor's height
+    along the normal lies between the own points' least and greatest, so the 90th percentile of
+    the signed distances lies between that of the other points' heights minus the greatest and
+    minus the least; only when ``tol`` falls between the two (within a 1 nm guard against
+    rounding) are the neighbours needed.
+    """
+    surface = own.surface
+    if surface.kind != "cylinder" or surface.axis is None or surface.radius is None:
+        normal = _unit(np.asarray(surface.normal, dtype=np.float64))
+        heights = own.points @ normal
+        level = float(np.percentile(other_points @ normal, _CONVEX_PERCENTILE))
+        if level - float(heights.min()) <= tol - 1e-9:
+            return True
+        if level - float(heights.max()) > tol + 1e-9:
+            return False
+    _, nearest = own.tree.query(other_points, k=1)
+    return _signed_front(own, other_points, nearest) <= tol
 
 
 def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) -> tuple[FloatArray, FloatArray]:
@@ -206,7 +224,7 @@ def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) ->
     points = np.concatenate([_points(s) for s in detected], axis=0)
     if len(points) == 0:
         raise ValueError("the object's surfaces have no points")
-    largest = max(detected, key=_area)
+    largest = detected[0] if len(detected) == 1 else max(detected, key=_area)  # one surface: no areas needed
     z = _unit(_normal_at(largest, np.asarray(largest.centroid, dtype=np.float64)[None])[0])
     e1, e2 = _plane_basis(z)
     own = _points(largest)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from clutterbt.backends.types import ActionStatus, JointTrajectory
@@ -23,7 +23,9 @@ from py_trees.common import Status
 from py_trees.ports import PortInformation
 
 from .commands import PlanFailure
-from .scene import PlanningScene
+
+if TYPE_CHECKING:
+    from .scene import PlanningScene
 
 __all__ = [
     "CheckSeal",
@@ -47,6 +49,8 @@ class _Planner(Node):
 
     def planning_scene(self) -> PlanningScene:
         if self._scene is None:
+            from .scene import PlanningScene  # noqa: PLC0415 - pybullet is loaded when a node first plans, not by the catalog
+
             self._scene = PlanningScene.create(self.backend.description, self.backend.world)
         positions: dict[str, float] = {}
         for arm in self.backend.arms.values():

@@ -208,3 +208,19 @@ def test_hull_area_of_collinear_points_is_the_count_fallback() -> None:
 
     coords = np.column_stack([np.linspace(0.0, 0.1, 20), np.zeros(20)])
     assert _hull_area(coords, 20) == pytest.approx(20e-12)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_convexity_bounds_agree_with_the_nearest_neighbour_test(seed: int) -> None:
+    from clutterbt.skills.perception.objects import _convex_from, _Prepared, _signed_front
+
+    rng = np.random.default_rng(seed)
+    normal = np.array([0.0, 0.0, 1.0])
+    grid = np.stack(np.meshgrid(np.linspace(0, 0.04, 20), np.linspace(0, 0.03, 15)), axis=-1).reshape(-1, 2)
+    own_points = np.column_stack([grid, rng.normal(0.0, 0.0015, len(grid))])  # a noisy horizontal face
+    own = _Prepared.of(DetectedSurface(0, "red", "plane", own_points, np.zeros((len(grid), 2), np.int64), own_points.mean(axis=0), normal))
+    for offset in np.linspace(-0.02, 0.02, 41):  # other points from well behind to well in front, through tol
+        other = np.column_stack([rng.uniform(0, 0.04, (100, 2)), rng.normal(offset, 0.002, 100)])
+        _, nearest = own.tree.query(other, k=1)
+        expected = _signed_front(own, other, nearest) <= 0.005
+        assert _convex_from(own, other, 0.005) == expected
