@@ -205,12 +205,14 @@ def height_map_boxes(
     margin_m: float = 0.0,
     exclude: FloatArray | None = None,
     min_height_m: float = 0.002,
+    height_step_m: float | None = None,
 ) -> list[Box]:
     """Boxes covering a 2.5-D height map of ``cloud`` (N, 3) (world, m): see the module docstring.
 
     Each x-y cell of ``cell_m`` (grid anchored at the world origin) holding a point is a column from
-    ``floor_z`` to the cell's highest point rounded up to a multiple of ``cell_m`` above ``floor_z``
-    (the rounding lets neighbouring columns merge); cells holding any point of ``exclude`` (M, 3) are
+    ``floor_z`` to the cell's highest point rounded up to a multiple of ``height_step_m`` (default
+    ``cell_m``) above ``floor_z`` (the rounding lets neighbouring columns merge; a finer step than the
+    cell keeps a neighbour's column from rising above a nozzle that touches the face beside it); cells holding any point of ``exclude`` (M, 3) are
     dropped. Columns of equal height are merged greedily into maximal rectangles (rows first, then
     runs of equal rows), and every box is inflated by ``margin_m`` on each side. Columns whose top is
     less than ``min_height_m`` above the floor are dropped (noise on the floor). Pure function.
@@ -232,7 +234,8 @@ def height_map_boxes(
         ex = _cell_indices(np.asarray(exclude, dtype=np.float64).reshape(-1, 3)[:, :2], origin, cell_m) - lo
         inside = np.all((ex >= 0) & (ex < shape), axis=1)
         top[ex[inside, 0], ex[inside, 1]] = -np.inf
-    levels = np.where(top - floor_z >= min_height_m, np.ceil((top - floor_z) / cell_m - 1e-9), 0).astype(np.int64)
+    step = cell_m if height_step_m is None else height_step_m
+    levels = np.where(top - floor_z >= min_height_m, np.ceil((top - floor_z) / step - 1e-9), 0).astype(np.int64)
     boxes: list[Box] = []
     used = np.zeros(levels.shape, dtype=bool)
     nx, ny = levels.shape
@@ -251,7 +254,7 @@ def height_map_boxes(
             used[i:i_end, j:j_end] = True
             x0, x1 = (lo[0] + i) * cell_m, (lo[0] + i_end) * cell_m
             y0, y1 = (lo[1] + j) * cell_m, (lo[1] + j_end) * cell_m
-            height = float(level) * cell_m
+            height = float(level) * step
             boxes.append(
                 Box(
                     ((x1 - x0) / 2.0 + margin_m, (y1 - y0) / 2.0 + margin_m, height / 2.0 + margin_m),
@@ -529,7 +532,9 @@ class PlanningScene:
         nozzle must touch, or the held object's own points). Returns the number of boxes.
         """
         self.clear_obstacles()
-        boxes = height_map_boxes(cloud, cell_m=self.obstacle_cell_m, floor_z=TABLE_TOP_Z, margin_m=self.margin_m, exclude=exclude)
+        boxes = height_map_boxes(
+            cloud, cell_m=self.obstacle_cell_m, floor_z=TABLE_TOP_Z, margin_m=self.margin_m, exclude=exclude, height_step_m=OBSTACLE_HEIGHT_STEP_M
+        )
         created = _create_box_bodies(self.client, boxes)
         self._obstacle_bodies = [body for body, _ in created]
         for body in self._obstacle_bodies:
@@ -683,4 +688,8 @@ class PlanningScene:
 
 
 TABLE_TOP_Z = 0.0
+
+OBSTACLE_HEIGHT_STEP_M = 0.004
+"""Obstacle columns' heights are rounded up to this, m: finer than the 1 cm cells (measured: with 1 cm
+steps a neighbour's rounded-up column blocked most suction descents onto 30 mm faces)."""
 """World z of the table top, where the obstacle columns stand, m."""
