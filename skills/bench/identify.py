@@ -401,6 +401,17 @@ def time_pipeline(estimate: _Estimate, frames: Sequence[Any], runs: int) -> tupl
     return walls, stages
 
 
+def _one_core_run(seed: int, scenes: int, runs: int) -> tuple[list[float], dict[str, list[float]], tuple[int, int]]:
+    """The perceive-speed measurement, run in a spawned worker: pinned to one CPU, one thread everywhere."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    single_threaded()
+    frames = capture_frames(seed, scenes)
+    walls, stages = time_pipeline(_pipeline(), frames, runs)
+    height, width = frames[0].depth.shape
+    return walls, stages, (int(height), int(width))
+
+
 class PerceiveSpeedBench:
     """The benchmark object named by the ``clutterbt.benchmarks`` entry point ``perceive-speed``."""
 
@@ -416,9 +427,11 @@ class PerceiveSpeedBench:
     def run(self, args: argparse.Namespace) -> BenchResult:
         threads = single_threaded()
         runs, scenes = max(1, args.frames), max(1, args.scenes)
-        frames = capture_frames(args.seed, scenes)
-        walls, stages = time_pipeline(_pipeline(), frames, runs)
-        shape = frames[0].depth.shape
+        # A fresh spawned process, pinned to one CPU: its numpy starts with the one-thread variables
+        # set above (this process loaded numpy before they were, so its BLAS pool has two threads).
+        with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
+            walls, stages, shape = pool.submit(_one_core_run, args.seed, scenes, runs).result()
+        threads["cpu_affinity"] = "1 cpu" if hasattr(os, "sched_setaffinity") else "not pinned"
         figures: dict[str, Any] = {
             "median_ms": round(median(walls), 3),
             "max_ms": round(max(walls), 3),

@@ -46,6 +46,7 @@ from scipy.spatial import cKDTree
 
 from .occlusion import cylinder_axis_point
 from .types import DetectedSurface, FloatArray, SurfaceIdentity
+from .vec import cross3
 
 DEFAULT_MAX_GAP_MM = 10.0
 DEFAULT_MAX_ANGLE_DEG = 90.0
@@ -234,7 +235,7 @@ def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) ->
     x = _unit(direction[0] * e1 + direction[1] * e2)
     if x[int(np.argmax(np.abs(x)))] < 0:
         x = -x
-    y = _cross(z, x)
+    y = cross3(z, x)
     rotation = np.stack([x, y, z], axis=1)
     pose = np.eye(4)
     pose[:3, :3] = rotation
@@ -295,7 +296,7 @@ def _area(surface: DetectedSurface) -> float:
         axis = _unit(np.asarray(surface.axis, dtype=np.float64))
         normal = np.asarray(surface.normal, dtype=np.float64)
         c1 = _unit(normal - (normal @ axis) * axis)
-        c2 = _cross(axis, c1)
+        c2 = cross3(axis, c1)
         rel = pts - cylinder_axis_point(surface)
         coords = np.stack([rel @ axis, float(surface.radius) * np.arctan2(rel @ c2, rel @ c1)], axis=1)
     else:
@@ -367,15 +368,9 @@ def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
 def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _unit(_cross(helper, normal))
-    e2 = _cross(normal, e1)
+    e1 = _unit(cross3(helper, normal))
+    e2 = cross3(normal, e1)
     return e1, e2
-
-
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``np.cross`` of two 3-vectors, same arithmetic, without its ~50 us of axis handling."""
-    out: FloatArray = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-    return out
 
 
 def _unit(vector: FloatArray) -> FloatArray:

@@ -56,6 +56,7 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from .types import DetectedSurface, FloatArray
+from .vec import cross3
 
 _Map = Callable[[FloatArray], FloatArray]
 """A map from world points (N, 3) to a surface's 2-D coordinates (N, 2), or back."""
@@ -349,22 +350,16 @@ def _cylinder_frame(surface: DetectedSurface) -> tuple[FloatArray, FloatArray, F
     axis = _unit(np.asarray(surface.axis, dtype=np.float64))
     normal = np.asarray(surface.normal, dtype=np.float64)
     c1 = _unit(normal - (normal @ axis) * axis)
-    c2 = _cross(axis, c1)
+    c2 = cross3(axis, c1)
     return cylinder_axis_point(surface), axis, c1, c2
 
 
 def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _unit(_cross(helper, normal))
-    e2 = _cross(normal, e1)
+    e1 = _unit(cross3(helper, normal))
+    e2 = cross3(normal, e1)
     return e1, e2
-
-
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``np.cross`` of two 3-vectors, same arithmetic, without its ~50 us of axis handling."""
-    out: FloatArray = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-    return out
 
 
 def _signed_area(polygon: FloatArray) -> float:

@@ -46,7 +46,7 @@ from clutterbt.backends.types import RGBDFrame
 from clutterbt.backends.workspace import BIN, BinGeometry
 
 from .colour import colour_clusters, container_mask, valid_world_points
-from .identify import MAX_SIZE_DIFF_MM, object_probabilities, surface_probabilities
+from .identify import MAX_SIZE_DIFF_MM, object_probabilities, occluded_surface_probabilities, surface_probabilities
 from .objects import (
     DEFAULT_ANGLE_TOL_DEG,
     DEFAULT_CONVEX_TOL_MM,
@@ -289,7 +289,7 @@ def estimate_scene(
                     min_solidity=params.min_solidity,
                 )
             )
-            size = visible_size_mm(surface)
+            size = visible_size_mm(surface) if hidden or not fits else (0.0, 0.0)
             probabilities = surface_probabilities(
                 fits,
                 occluded=hidden,
@@ -300,6 +300,9 @@ def estimate_scene(
                 max_size_diff_mm=params.max_size_diff_mm,
                 unfitted_by_extent=params.unfitted_by_extent,
             )
+            if not probabilities and fits and not hidden and method == "proposed" and params.unfitted_by_extent:
+                # Fits, but no model within the size threshold: the extent fallback (identify's), measured only now.
+                probabilities = occluded_surface_probabilities(visible_size_mm(surface), surface.kind, database, params.max_size_diff_mm)
             best_fit = max(fits, key=lambda f: f.area_ratio) if fits else None
             identities.append(SurfaceIdentity(surface=surface, occluded=hidden, fit=best_fit, probabilities=probabilities))
 

@@ -42,6 +42,8 @@ import numpy as np
 from clutterbt.skills.perception.types import DetectedSurface, FloatArray, ShapeFit
 from scipy.spatial import cKDTree
 
+from .vec import cross3
+
 __all__ = [
     "MIN_AREA_RATIO",
     "MIN_SOLIDITY",
@@ -136,10 +138,16 @@ def region_area_mm2(points_mm: FloatArray, *, cell_mm: float = 1.0, gap_mm: floa
     pts = np.asarray(points_mm, dtype=np.float64).reshape(-1, 2)
     if len(pts) < 3:
         return 0.0
-    raster = detected_area_mm2(pts, cell_mm=cell_mm, gap_mm=max(gap_mm, sampling_gap_mm(pts)))
     hull = float(cv2.contourArea(cv2.convexHull(pts.astype(np.float32).reshape(-1, 1, 2))))
+    raster = detected_area_mm2(pts, cell_mm=cell_mm, gap_mm=gap_mm)
     if hull > 0.0 and raster >= min_solidity * hull:
         return hull
+    # Only a region that looks concave at the fixed gap pays for the sampling estimate (a KD-tree).
+    gap = sampling_gap_mm(pts)
+    if gap > gap_mm:
+        raster = detected_area_mm2(pts, cell_mm=cell_mm, gap_mm=gap)
+        if hull > 0.0 and raster >= min_solidity * hull:
+            return hull
     return raster
 
 
@@ -255,7 +263,7 @@ def unroll_cylinder_mm(points_m: FloatArray, axis_point_m: FloatArray, axis: Flo
     if np.linalg.norm(mean_dir) < 1e-12:
         mean_dir = radial[0]
     e1 = mean_dir / np.linalg.norm(mean_dir)
-    e2 = np.cross(a, e1)
+    e2 = cross3(a, e1)
     angle = np.arctan2(radial @ e2, radial @ e1)
     out: FloatArray = np.column_stack([angle * radius_m, along]) / _M_PER_MM
     return out
@@ -324,9 +332,9 @@ def plane_frame(centroid: FloatArray, normal: FloatArray) -> PlaneFrame:
     n = np.asarray(normal, dtype=np.float64)
     n = n / np.linalg.norm(n)
     helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(helper, n)
+    u = cross3(helper, n)
     u = u / np.linalg.norm(u)
-    v = np.cross(n, u)
+    v = cross3(n, u)
     return (np.asarray(centroid, dtype=np.float64).copy(), u, v)
 
 

@@ -38,6 +38,7 @@ from clutterbt.backends.types import RGBDFrame
 from numpy.typing import NDArray
 
 from .types import ColourCluster, DetectedSurface, FloatArray
+from .vec import cross, cross3
 
 __all__ = ["SurfaceParams", "detect_all_surfaces", "detect_surfaces"]
 
@@ -113,24 +114,6 @@ class _Model:
     radius: float = 0.0
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Cross product over the last axis (np.cross without its per-call overhead)."""
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
-    out: FloatArray = np.stack(
-        [a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2], a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]],
-        axis=-1,
-    )
-    return out
-
-
-def _cross3(a: FloatArray, b: FloatArray) -> FloatArray:
-    """:func:`_cross` of two 3-vectors (same arithmetic), without the stacking's overhead."""
-    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
-    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
 def _unit3(v: FloatArray) -> FloatArray:
     """:func:`_unit` of one 3-vector (the same sum of squares, in the same order)."""
     x, y, z = float(v[0]), float(v[1]), float(v[2])
@@ -191,7 +174,7 @@ def _normals(points: FloatArray, mask: NDArray[np.bool_], params: SurfaceParams)
         np.copyto(out, central, where=both)
         return out
 
-    n = _cross(diff(1), diff(0))
+    n = cross(diff(1), diff(0))
     n = _unit(n)
     flip = np.sum(n * smooth, axis=-1) > 0  # towards the camera (the optical centre is the origin)
     n[flip] *= -1.0
@@ -202,7 +185,7 @@ def _fit_plane(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.ran
     cos_tol = np.cos(np.radians(params.normal_deg))
     idx = rng.integers(0, len(p), size=(params.plane_iterations, 3))
     a, b, c = p[idx[:, 0]], p[idx[:, 1]], p[idx[:, 2]]
-    normals = _cross(b - a, c - a)
+    normals = cross(b - a, c - a)
     good = np.linalg.norm(normals, axis=1) > 1e-9
     if not good.any():
         return None
@@ -275,7 +258,7 @@ def _fit_cylinder(
     r_lo, r_hi = params.radius_range_m
     idx = rng.integers(0, len(p), size=(params.cylinder_iterations, 2))
     p1, p2, n1, n2 = p[idx[:, 0]], p[idx[:, 1]], n[idx[:, 0]], n[idx[:, 1]]
-    cr = _cross(n1, n2)
+    cr = cross(n1, n2)
     ok = np.linalg.norm(cr, axis=1) > np.sin(np.radians(params.min_normal_angle_deg))
     if not ok.any():
         return None
@@ -328,8 +311,8 @@ def _fit_cylinder(
         nn = n[inl]
         _, vecs = np.linalg.eigh(nn.T @ nn)
         new_axis = vecs[:, 0]
-        u = _unit3(_cross3(new_axis, np.array([1.0, 0.0, 0.0] if abs(new_axis[0]) < 0.9 else [0.0, 1.0, 0.0])))
-        w = _cross3(new_axis, u)
+        u = _unit3(cross3(new_axis, np.array([1.0, 0.0, 0.0] if abs(new_axis[0]) < 0.9 else [0.0, 1.0, 0.0])))
+        w = cross3(new_axis, u)
         q = p[inl]
         c2, new_radius = _circle_fit(np.column_stack([q @ u, q @ w]))
         if not r_lo <= new_radius <= r_hi:
@@ -346,13 +329,23 @@ def _fit_cylinder(
     return _Model("cylinder", inl, axis.copy(), axis=axis, centre=centre, radius=radius)
 
 
+def _quantile(values: FloatArray, q: float) -> float:
+    """``np.percentile(values, 100 q)`` (linear interpolation) by a partial sort, without its ~0.1 ms overhead."""
+    n = len(values)
+    position = q * (n - 1)
+    lo = math.floor(position)
+    hi = min(lo + 1, n - 1)
+    part = np.partition(values, (lo, hi))
+    return float(part[lo] + (part[hi] - part[lo]) * (position - lo))
+
+
 def _normal_residual_deg(points: FloatArray, normals: FloatArray, axis: FloatArray, centre: FloatArray) -> float:
     """75th percentile angle (deg) between normals (N, 3) and the cylinder's radial directions at the points (N, 3)."""
     v = points - centre
     radial = v - np.outer(v @ axis, axis)
     radial = radial / np.maximum(np.linalg.norm(radial, axis=1), _EPS)[:, None]
     cosines = np.clip(np.sum(normals * radial, axis=1), -1.0, 1.0)
-    return float(np.degrees(np.arccos(np.percentile(cosines, 25.0))))
+    return float(np.degrees(np.arccos(_quantile(cosines, 0.25))))
 
 
 def _normal_arc_deg(normals: FloatArray, axis: FloatArray) -> float:
@@ -368,9 +361,9 @@ def _normal_arc_deg(normals: FloatArray, axis: FloatArray) -> float:
     if np.linalg.norm(mean) < _EPS:
         return 180.0
     e1 = mean / np.linalg.norm(mean)
-    e2 = _cross3(axis, e1)
+    e2 = cross3(axis, e1)
     angles = np.degrees(np.arctan2(across @ e2, across @ e1))
-    lo, hi = np.percentile(angles, [10.0, 90.0])
+    lo, hi = _quantile(angles, 0.10), _quantile(angles, 0.90)
     return float(hi - lo)
 
 
@@ -397,8 +390,8 @@ def _hull_2d(xy: FloatArray) -> NDArray[np.int64]:
 
 
 def _basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
-    u = _unit3(_cross3(normal, np.array([1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])))
-    return u, _cross3(normal, u)
+    u = _unit3(cross3(normal, np.array([1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])))
+    return u, cross3(normal, u)
 
 
 def _surface(model: _Model, points_c: FloatArray, pixels: NDArray[np.int64], frame: RGBDFrame, colour: str, surface_id: int) -> DetectedSurface:
@@ -425,7 +418,7 @@ def _surface(model: _Model, points_c: FloatArray, pixels: NDArray[np.int64], fra
     along = rel @ axis
     radial_c = centroid - centre - float((centroid - centre) @ axis) * axis
     e1 = _unit3(radial_c) if np.linalg.norm(radial_c) > _EPS else _basis(axis)[0]
-    e2 = _cross3(axis, e1)
+    e2 = cross3(axis, e1)
     theta = np.arctan2(rel @ e2, rel @ e1)
     unrolled = np.column_stack([model.radius * theta, along])
     hull = _hull_2d(unrolled)

@@ -226,9 +226,11 @@ def test_full_bin_timing(stage: Stage) -> None:
 
 
 def test_scalar_cross_and_unit_are_bit_identical_to_the_batched_ones() -> None:
-    from clutterbt.skills.perception.surfaces import _cross, _cross3, _unit, _unit3
+    from clutterbt.skills.perception.surfaces import _unit, _unit3
+    from clutterbt.skills.perception.vec import cross, cross3
 
     rng = np.random.default_rng(0)
     for a, b in rng.normal(size=(50, 2, 3)):
-        assert np.array_equal(_cross3(a, b), _cross(a, b))
+        assert np.array_equal(cross3(a, b), cross(a, b))
+        assert np.array_equal(cross(a, b), np.cross(a, b))
         assert np.array_equal(_unit3(a), _unit(a))
