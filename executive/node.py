@@ -9,6 +9,7 @@ node is pre-empted (``new_status`` is ``INVALID``).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import py_trees
@@ -39,13 +40,16 @@ class Node(BehaviourWithPorts):
         self._clock: Clock | None = None
         self._backend: Any = None
         self._sink: EventSink | None = None
+        self._artifacts: Path | None = None
+        self._artifact_count = 0
         self.path = f"/{name}"
 
     def setup(self, **kwargs: Any) -> None:
-        """Take the run's ``clock``, ``backend`` and ``sink`` (each optional) from the runner."""
+        """Take the run's ``clock``, ``backend``, ``sink`` and ``artifacts`` folder (each optional) from the runner."""
         self._clock = kwargs.get("clock", self._clock)
         self._backend = kwargs.get("backend", self._backend)
         self._sink = kwargs.get("sink", self._sink)
+        self._artifacts = kwargs.get("artifacts", self._artifacts)
 
     @property
     def clock(self) -> Clock:
@@ -76,6 +80,26 @@ class Node(BehaviourWithPorts):
         self._set_output(port, value)
         if self._sink is not None:
             self._sink.emit("write", node=self.path, port=port, key=self._get_blackboard_key(port), value=value)
+
+    @property
+    def records_artifacts(self) -> bool:
+        """Whether the run keeps artifacts (it writes a run folder); skip costly pictures otherwise."""
+        return self._artifacts is not None
+
+    def write_artifact(self, name: str, data: bytes) -> str | None:
+        """Save ``data`` in the run folder's ``artifacts/`` as ``<node>-<n>-<name>``; its path relative to the run folder.
+
+        None (nothing written) when the run keeps no folder. For pictures the run report shows
+        (a perception frame with its overlays, a planned sweep): emit an event naming the path.
+        """
+        if self._artifacts is None:
+            return None
+        self._artifacts.mkdir(parents=True, exist_ok=True)
+        self._artifact_count += 1
+        stem = self.name.replace("/", "_").replace(" ", "_")
+        file = self._artifacts / f"{stem}-{self._artifact_count:03d}-{name}"
+        file.write_bytes(data)
+        return f"{self._artifacts.name}/{file.name}"
 
     def fail(self, message: str) -> py_trees.common.Status:
         """Set the feedback message to ``message`` and return FAILURE (``return self.fail(...)``)."""

@@ -150,7 +150,8 @@ class Runner:
         self.log.emit("tree", name=self.built.resolved.name, nodes=[n.to_json() for n in self.shape], mocked=self.built.mocked)
         if self.backend is not None:
             self.backend.attach_event_sink(self.log)
-        self.built.tree.setup(clock=self.clock, backend=self.backend, sink=self.log)
+        artifacts = self.settings.out_dir / "artifacts" if self.settings.out_dir is not None else None
+        self.built.tree.setup(clock=self.clock, backend=self.backend, sink=self.log, artifacts=artifacts)
         self._is_setup = True
 
     def request_stop(self, reason: str) -> None:

@@ -39,13 +39,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from clutterbt.backends.objectdb import ObjectDatabase, load_blocks
+from clutterbt.backends.objectdb import ObjectDatabase
 from clutterbt.backends.types import RGBDFrame
 from numpy.typing import ArrayLike, NDArray
 
 from .colour import colour_clusters, valid_world_points
 from .identify import normalise, object_probabilities, surface_probabilities
-from .pipeline import PerceptionError, PerceptionParams, visible_size_mm
+from .pipeline import PerceptionError, PerceptionParams, default_db, visible_size_mm
 from .shapes import fit_surface
 from .surfaces import detect_all_surfaces
 from .types import ColourCluster, SurfaceIdentity
@@ -213,7 +213,7 @@ def identify_held(
         PerceptionError: a bad centre or radius, or a stage that refuses the frame (its message
             names the stage).
     """
-    database = db if db is not None else load_blocks()
+    database = db if db is not None else default_db()
     try:
         mask = held_mask(frame, object_centre, radius_m, exclude_below_z=exclude_below_z)
     except ValueError as error:

@@ -50,7 +50,39 @@ class Perceive(Node):
             return self.fail(f"perception failed: {error}")
         self.set_output("scene", scene)
         self.feedback_message = f"{len(scene.objects)} objects, {len(scene.cloud)} points"
+        if self.records_artifacts:
+            self._record(frame, scene)
         return Status.SUCCESS
+
+    def _record(self, frame: Any, scene: SceneEstimate) -> None:
+        """The frame and its object overlay in the run folder, and a ``perception`` event the run report reads."""
+        import cv2  # noqa: PLC0415 - only when the run keeps pictures
+
+        from .overlays import object_overlay, top_identities  # noqa: PLC0415
+        from .pipeline import default_db  # noqa: PLC0415
+
+        names = {model_id: model.name for model_id, model in default_db().objects.items()}
+
+        def png(rgb: Any) -> bytes:
+            ok, data = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+            return bytes(data) if ok else b""
+
+        image = self.write_artifact("frame.png", png(frame.rgb))
+        overlay = self.write_artifact("objects.png", png(object_overlay(frame, scene, names)))
+        objects = [
+            {"id": o.id, "colour": o.colour, "top3": [{"model": m, "name": n, "p": round(p, 3)} for m, n, p in top_identities(o.probabilities, names)]}
+            for o in scene.objects
+        ]
+        self.emit(
+            "perception",
+            image=image,
+            overlay=overlay,
+            camera=frame.camera,
+            K=frame.K.tolist(),
+            T_world_camera=frame.T_world_camera.tolist(),
+            size=[int(frame.depth.shape[1]), int(frame.depth.shape[0])],
+            objects=objects,
+        )
 
 
 def best_candidate(scene: SceneEstimate, model: int, colour: str | None = None) -> tuple[ObjectEstimate | None, float]:

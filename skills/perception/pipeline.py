@@ -67,7 +67,7 @@ from .shapes import MIN_AREA_RATIO, MIN_SOLIDITY, fit_surface, plane_frame, proj
 from .surfaces import SurfaceParams, detect_all_surfaces
 from .types import DetectedSurface, ObjectEstimate, SceneEstimate, SurfaceIdentity
 
-__all__ = ["METHODS", "STAGES", "PerceptionError", "PerceptionParams", "estimate_scene", "visible_size_mm"]
+__all__ = ["METHODS", "STAGES", "PerceptionError", "PerceptionParams", "default_db", "estimate_scene", "visible_size_mm"]
 
 METHODS: tuple[str, ...] = ("proposed", "no_occlusion_aware")
 """The identification methods of Sec. III-D."""
@@ -139,7 +139,7 @@ class PerceptionParams:
 
 
 @functools.lru_cache(maxsize=1)
-def _default_db() -> ObjectDatabase:
+def default_db() -> ObjectDatabase:
     """The shipped object database, loaded once (it is immutable)."""
     return load_blocks()
 
@@ -206,7 +206,7 @@ def estimate_scene(
     if method not in METHODS:
         raise PerceptionError(f"unknown perception method '{method}': use one of {', '.join(METHODS)}")
     _check_frame(frame)
-    database = db if db is not None else _default_db()
+    database = db if db is not None else default_db()
     clock: dict[str, float] = {stage: 0.0 for stage in STAGES}
 
     @contextmanager
