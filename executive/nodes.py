@@ -148,11 +148,17 @@ class Success(_Constant):
 
 
 class Failure(_Constant):
-    """Always fails."""
+    """Always fails, with `message` (if given) as the reason: how a tree says why it gives up."""
 
-    INPUT_PORTS = {}
+    INPUT_PORTS = {"message": PortInformation(str, required=False, default_value="", description="the reason, shown as feedback")}
     OUTPUT_PORTS = {}
     STATUS = Status.FAILURE
+
+    def update(self) -> Status:
+        message = str(self.get_input("message"))
+        if message:
+            self.feedback_message = message
+        return self.STATUS
 
 
 class Running(_Constant):

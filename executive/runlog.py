@@ -94,14 +94,19 @@ class EventLog:
         """Stamp events with ``clock.now()`` from now on."""
         self._clock = clock
 
+    VERBATIM_EVENTS = frozenset({"tree", "perception", "sweep_plan", "verification_view"})
+    """Events whose fields are JSON-ready and written whole, not summarised: a tree's structure must be
+    complete for replay and the report (a 59-node tree was cut at 32), and so must a sweep's path."""
+
     def emit(self, event: str, **fields: Any) -> None:
-        """Record one event (fields are summarised)."""
+        """Record one event (fields are summarised, except for :attr:`VERBATIM_EVENTS`)."""
         self.counts[event] = self.counts.get(event, 0) + 1
         record: dict[str, Any] = {"event": event, "tick": self.tick}
         if self._clock is not None:
             record["t"] = round(float(self._clock.now()), 6)
+        verbatim = event in self.VERBATIM_EVENTS
         for key, value in fields.items():
-            record[key] = summarise(value)
+            record[key] = value if verbatim else summarise(value)
         for listener in self.listeners:
             listener(record)
         if self._file is not None:

@@ -29,6 +29,7 @@ from .build import BuiltTree
 from .clock import Clock, VirtualClock, WallClock
 from .errors import UsageError
 from .render import RenderError, dot_available, render_to
+from .report import report_failed, write_report
 from .runlog import EventLog, summarise
 from .treeview import ShapeNode, text_tree
 
@@ -356,6 +357,11 @@ class Runner:
             "warnings": warnings,
         }
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+        try:
+            write_report(out)
+        except Exception as error:  # noqa: BLE001 - the report is only a view of the run folder: it must never fail the run
+            warnings.append(report_failed(error))  # the same list as summary["warnings"]
+            (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
 
 
 def _last_frames(error: BaseException, frames: int = 12) -> list[str]:

@@ -70,7 +70,11 @@ class Perceive(Node):
         image = self.write_artifact("frame.png", png(frame.rgb))
         overlay = self.write_artifact("objects.png", png(object_overlay(frame, scene, names)))
         objects = [
-            {"id": o.id, "colour": o.colour, "top3": [{"model": m, "name": n, "p": round(p, 3)} for m, n, p in top_identities(o.probabilities, names)]}
+            {
+                "id": o.id,
+                "colour": o.colour,
+                "top3": [{"model": m, "name": n, "p": round(p, 3)} for m, n, p in top_identities(o.probabilities, names)],
+            }
             for o in scene.objects
         ]
         self.emit(

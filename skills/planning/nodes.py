@@ -391,6 +391,12 @@ class VerifyHeld(_Planner):
         "distance_m": PortInformation(
             float, required=False, default_value=0.55, description="object to camera distance, m (a Kinect V2 sees nothing nearer than 0.5 m)"
         ),
+        "look_at": PortInformation(
+            list,
+            required=False,
+            default_value=[0.35, -0.25, 0.05],
+            description="world point (m) the object is held towards: beside the bin, over the table",
+        ),
         "threshold": PortInformation(float, required=False, default_value=0.5, description="least combined P(target)"),
     }
     OUTPUT_PORTS = {"probability": PortInformation(float, description="combined P(target) over the views")}
@@ -408,6 +414,7 @@ class VerifyHeld(_Planner):
     def _plan_views(self, arm: str) -> str:
         from .kinematics import arm_chain, solve_ik  # noqa: PLC0415 - loaded when used
         from .motion import plan_joint_path  # noqa: PLC0415
+        from .present import presentation_poses  # noqa: PLC0415
         from .timing import time_path  # noqa: PLC0415
 
         cameras: Mapping[str, Any] = self.backend.cameras
@@ -417,27 +424,30 @@ class VerifyHeld(_Planner):
         held: ObjectEstimate = self.get_input("candidate")
         self._offset = float(np.max(held.extent)) / 2.0
         frame_pose = np.asarray(cameras[camera].capture().T_world_camera, dtype=np.float64)
-        centre = frame_pose[:3, 3] + float(self.get_input("distance_m")) * frame_pose[:3, 2]
         model = self.backend.description
         chain = arm_chain(model, arm)
         planning = self.planning_scene()
         planning.clear_obstacles()
-        q = self.arm_q(arm)
-        qs = [q]
-        for k, yaw in enumerate((0.0, math.pi / 2.0)):
-            pose = np.eye(4)
-            c, s = math.cos(yaw), math.sin(yaw)
-            pose[:3, :3] = np.array([[c, -s, 0.0], [-s, -c, 0.0], [0.0, 0.0, -1.0]])  # nozzle down, turned by yaw
-            pose[:3, 3] = centre + np.array([0.0, 0.0, self._offset])
-            ik = solve_ik(model, arm, pose, qs[-1], chain=chain, seed=k)
-            if ik.q is None:
-                return f"presentation pose {k + 1} out of reach"
-            plan = plan_joint_path(lambda x: planning.is_valid(arm, x), qs[-1], ik.q, chain.lower, chain.upper, seed=k)
-            if plan.path is None:
-                return f"presentation pose {k + 1}: {plan.reason}"
-            self._motions.append(time_path(plan.path, model.arms[arm].joints, model.joint_limits))
-            qs.append(ik.q)
-        return ""
+        q0 = self.arm_q(arm)
+        why = "no tilt reachable"
+        look_at = np.asarray(self.get_input("look_at"), dtype=np.float64)
+        for tilt, *poses in presentation_poses(frame_pose, look_at, float(self.get_input("distance_m")), self._offset):
+            qs, motions = [q0], []
+            for k, pose in enumerate(poses):
+                ik = solve_ik(model, arm, pose, qs[-1], chain=chain, seed=k)
+                if ik.q is None or not planning.is_valid(arm, ik.q):
+                    why = f"tilt {tilt:g} deg: view {k + 1} {'out of reach' if ik.q is None else 'in collision'}"
+                    break
+                plan = plan_joint_path(lambda x: planning.is_valid(arm, x), qs[-1], ik.q, chain.lower, chain.upper, seed=k)
+                if plan.path is None:
+                    why = f"tilt {tilt:g} deg: view {k + 1}: {plan.reason}"
+                    break
+                motions.append(time_path(plan.path, model.arms[arm].joints, model.joint_limits))
+                qs.append(ik.q)
+            else:
+                self._motions = motions
+                return ""
+        return why
 
     def update(self) -> Status:
         from clutterbt.skills.perception.held import held_object_centre, identify_held, verify_held  # noqa: PLC0415
@@ -457,7 +467,10 @@ class VerifyHeld(_Planner):
             self._handle = None
             frame = self.backend.cameras[str(self.get_input("camera"))].capture()
             centre = held_object_centre(arms[arm].tool_pose(), self._offset)
-            self._views.append(identify_held(frame, centre))
+            view = identify_held(frame, centre)
+            self._views.append(view)
+            if self.records_artifacts:
+                self._record_view(frame, view)
         if self._motions:
             self._handle = arms[arm].execute(self._motions.pop(0))
             return Status.RUNNING
@@ -469,6 +482,22 @@ class VerifyHeld(_Planner):
             self.feedback_message = f"verified: P = {result.probability:.2f} from {result.surfaces_seen} surfaces"
             return Status.SUCCESS
         return self.fail(f"not verified: {result.reason}")
+
+    def _record_view(self, frame: Any, view: Any) -> None:
+        """The view's frame with its surfaces outlined, and a ``verification_view`` event, for the run report."""
+        import cv2  # noqa: PLC0415 - only when the run keeps pictures
+
+        image = np.ascontiguousarray(frame.rgb[..., ::-1])
+        for identity in view.surfaces:
+            pixels = np.asarray(identity.surface.pixels, dtype=np.int64)
+            image[pixels[:, 0], pixels[:, 1]] = (0.5 * image[pixels[:, 0], pixels[:, 1]] + (0, 127, 0)).astype(np.uint8)
+        ok, data = cv2.imencode(".png", image)
+        path = self.write_artifact("view.png", bytes(data) if ok else b"")
+        surfaces = [
+            {"kind": i.surface.kind, "fit": None if i.fit is None else i.fit.shape, "top": sorted(i.probabilities.items(), key=lambda kv: -kv[1])[:3]}
+            for i in view.surfaces
+        ]
+        self.emit("verification_view", image=path, colour=view.colour, surfaces=surfaces, probabilities=view.probabilities)
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._handle is not None and self._handle.status() == ActionStatus.RUNNING:

@@ -24,7 +24,7 @@ import py_trees
 import pytest
 import yaml
 from clutterbt.executive.build import build_tree
-from clutterbt.executive.errors import TreeError
+from clutterbt.executive.errors import TreeError, UsageError
 from clutterbt.executive.load import load_tree
 from clutterbt.executive.locate import shipped_trees_dir
 from clutterbt.executive.registry import NodeRegistry
@@ -74,13 +74,22 @@ def check_diagnostics(error: TreeError, path: Path) -> None:
 
 
 def load_or_tree_error(path: Path, registry: NodeRegistry, search_paths: list[Path]) -> None:
-    """Load ``path``: a TreeError must explain itself; a tree that loads must build."""
+    """Load ``path``: a TreeError must explain itself; a tree that loads must build, or say which ports it needs.
+
+    A subtree file (lift_and_verify.yaml) declares required input ports its includer gives: built
+    alone it refuses with a UsageError naming them.
+    """
     try:
         loaded = load_tree(str(path), registry=registry, search_paths=search_paths)
     except TreeError as error:
         check_diagnostics(error, path)
         return
-    build_tree(loaded)
+    refusal = ""
+    try:
+        build_tree(loaded)
+    except UsageError as error:
+        refusal = str(error)
+    assert refusal == "" or "takes input ports a parent tree normally gives" in refusal, refusal
 
 
 # -- (a) random documents ------------------------------------------------------------------------

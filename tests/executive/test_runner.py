@@ -290,7 +290,7 @@ def test_without_graphviz_the_run_writes_tree_dot_and_says_so(make_runner: MakeR
 def test_render_false_skips_the_diagrams_but_not_the_log_and_summary(make_runner: MakeRunner) -> None:
     result = make_runner(COUNTER, render=False).run()
     assert result.out_dir is not None
-    assert sorted(p.name for p in result.out_dir.iterdir()) == ["events.jsonl", "summary.json", "tree.txt"]
+    assert sorted(p.name for p in result.out_dir.iterdir()) == ["events.jsonl", "report.html", "summary.json", "tree.txt"]
 
 
 def test_without_an_out_dir_nothing_is_written(make_runner: MakeRunner, tmp_path: Path) -> None:

@@ -1,0 +1,58 @@
+# Paper A's Fig. 4: find the target block in the bin, lifting it when perception is sure enough and
+# sweeping otherwise, until it is held (the project's main job: `make demo` runs it).
+#   clutterbt run find_in_bin --backend sim --seed 3 --set "target={model: 4, colour: yellow}"
+# One cycle: perceive; if the target's probability passes the threshold, lift and verify it
+# (lift_and_verify.yaml; a wrong object is put aside); else, or when the lift cannot be made, sweep
+# (sweep.yaml). The cycle repeats until the target is held, within max_lifts lifts and max_sweeps
+# sweeps (the paper's limits), after which the search ends FAILURE saying so.
+tree: find_in_bin
+description: Perceive; lift and verify the target when P >= threshold, else sweep; repeat until it is held (paper A, Fig. 4).
+params:
+  target: {type: dict, default: {model: 4, colour: yellow}, description: "object model id and optional colour"}
+  threshold: {type: float, default: 0.9, description: "least P(target) to lift (paper: 0.9)"}
+  criterion: {type: int, default: 2, description: "sweep criterion: 1 occluded volume, 2 cloud volume (paper: 2)"}
+  max_sweeps: {type: int, default: 10, description: "sweeps before giving up (paper: 10)"}
+  max_lifts: {type: int, default: 20, description: "lift attempts before giving up (paper: 20)"}
+  max_cycles: {type: int, default: 31, description: "perceive-act cycles at most: max_sweeps + max_lifts + 1"}
+blackboard:
+  sweeps: 0
+  lifts: 0
+  done: false
+run:
+  tick_period: 0.05
+  max_duration: 1800
+root:
+  sequence:
+    name: FindInBin
+    memory: true
+    children:
+      - retry:
+          name: UntilHeld
+          attempts: $max_cycles
+          child:
+            sequence:
+              name: Cycle
+              memory: true
+              children:
+                - Perceive: {scene: "{scene}"}
+                - selector:
+                    name: LiftElseSweep
+                    memory: true
+                    children:
+                      - sequence:
+                          name: TryLift
+                          memory: true
+                          children:
+                            - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                            - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
+                            - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
+                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
+                      - sequence:
+                          name: TrySweep
+                          memory: true
+                          children:
+                            - Check: {name: SweepsLeft, value: "{sweeps}", op: "<", expected: $max_sweeps}
+                            - Increment: {name: CountSweep, value: "{sweeps}", result: "{sweeps}"}
+                            - subtree: {file: sweep, name: SweepOnce, ports: {scene: "{scene}", criterion: $criterion}}
+                      - Failure: {name: OutOfActions, message: "gave up: no lift or sweep left within the limits (max_lifts, max_sweeps)"}
+                - Check: {name: TargetHeld, value: "{done}", expected: true}

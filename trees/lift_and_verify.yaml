@@ -1,0 +1,64 @@
+# Paper A, Sec. IV-A, as a subtree: lift the candidate by suction, check the seal, verify two surfaces.
+# SUCCESS when an attempt was made and the arm is home again: `done` is true when the target is held,
+# false when the lifted object was not the target (it is put aside) or it was lost. FAILURE when no
+# lift could be made (no plan, a blocked motion, no seal): the vacuum is off and the arm home again,
+# so the includer can try something else (a sweep).
+tree: lift_and_verify
+description: Suction lift of a candidate, seal check, two-surface verification; put aside when it is not the target.
+ports:
+  scene: {direction: in, description: "the perceived scene (obstacles)"}
+  candidate: {direction: in, description: "the object to lift"}
+  target: {direction: in, type: dict, description: "{model: id, colour: name}"}
+  done: {direction: out, type: bool, description: "true when the target is held"}
+root:
+  selector:
+    name: LiftOrRecover
+    memory: true
+    children:
+      - sequence:
+          name: Lift
+          memory: true
+          children:
+            - Set: {name: NotYet, value: false, output: "{done}"}
+            - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}"}
+            - ExecuteTrajectory: {name: Approach, arm: right, trajectory: "{approach}"}
+            - ExecuteTrajectory: {name: Descend, arm: right, trajectory: "{descend}"}
+            - Suction: {name: VacuumOn, vacuum: true}
+            - ExecuteTrajectory: {name: LiftALittle, arm: right, trajectory: "{lift}"}
+            - CheckSeal: {pressure_kpa: "{pressure}"}
+            - selector:
+                name: KeepOrPutAside
+                memory: true
+                children:
+                  - sequence:
+                      name: Keep
+                      memory: true
+                      children:
+                        - VerifyHeld: {target: "{target}", candidate: "{candidate}", probability: "{verified_p}"}
+                        - Set: {name: TargetHeld, value: true, output: "{done}"}
+                  - sequence:
+                      name: PutAside
+                      memory: true
+                      children:
+                        - PlanPlaceAside: {scene: "{scene}", candidate: "{candidate}", transfer: "{transfer}", retreat: "{retreat}"}
+                        - ExecuteTrajectory: {name: Transfer, arm: right, trajectory: "{transfer}"}
+                        - Suction: {name: Release, vacuum: false}
+                        - Wait: {name: LetGo, duration: 0.4}
+                        - ExecuteTrajectory: {name: Retreat, arm: right, trajectory: "{retreat}"}
+                  - sequence:
+                      name: DropBack
+                      memory: true
+                      children:
+                        - Log: {message: "no spot to put the object aside: dropping it back into the bin", level: warning}
+                        - Suction: {name: DropIt, vacuum: false}
+                        - Wait: {name: LetItFall, duration: 0.4}
+            - PlanHome: {name: PlanRightHome, arm: right, trajectory: "{home}"}
+            - ExecuteTrajectory: {name: RightHome, arm: right, trajectory: "{home}"}
+      - sequence:
+          name: Recover
+          memory: true
+          children:
+            - Suction: {name: VacuumOff, vacuum: false}
+            - PlanHome: {name: PlanRecoverHome, arm: right, trajectory: "{recover}"}
+            - ExecuteTrajectory: {name: RecoverHome, arm: right, trajectory: "{recover}"}
+            - Failure: {message: "lift failed: see the first failure above"}
