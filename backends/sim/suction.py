@@ -147,8 +147,12 @@ HANDOVER_COMPRESSION = 1.0
 CONTACT_DISTANCE = 0.0005
 """The nozzle touches the sealed body while some contact point is closer than this, m."""
 
-CARRY_REACH = 0.002
-"""A pressed body is carried when the cup leaves it only if it is still this close, m; farther, it stayed behind: the seal is lost."""
+CARRY_REACH = 0.01
+"""A pressed body is carried when the cup leaves it only if it is still this close, m; farther, it stayed behind: the seal is lost.
+
+1 cm, not less: a block of the pile lifted after a press alternates between carried and pressed for
+a few steps (the load check reads a compression as it is dragged out of its neighbours' contacts),
+so the hand-over can come a few millimetres late; a wedged block is left centimetres behind."""
 
 CONSTRAINT_MAX_FORCE = 500.0
 """Force limit of the seal's constraint, N: far above :data:`HOLDING_FORCE`, so the seal is rigid until it breaks."""
