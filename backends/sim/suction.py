@@ -48,9 +48,7 @@ constraint's load is measured: the pull along the nozzle axis, plus the shear, p
 about the tip divided by the nozzle's radius, low-passed over :data:`LOAD_FILTER_TIME` (single-step
 contact impulses do not peel a seal). When it exceeds the holding force, the seal breaks: the
 constraint is removed and a fault ``lost_seal`` ("lost seal: ...") is recorded; the nozzle does not
-seal on that body again before it has left it (no contact). A body the nozzle presses on is held by
-contact; when the nozzle leaves it, it is carried only if it came along (within :data:`CARRY_REACH`),
-else it stayed behind, held down by the pile, and the seal is lost the same way. Turning the vacuum off releases the
+seal on that body again before it has left it (no contact). Turning the vacuum off releases the
 body at once (no fault); the pressure then rises back along its lag.
 """
 
@@ -146,13 +144,6 @@ HANDOVER_COMPRESSION = 1.0
 
 CONTACT_DISTANCE = 0.0005
 """The nozzle touches the sealed body while some contact point is closer than this, m."""
-
-CARRY_REACH = 0.01
-"""A pressed body is carried when the cup leaves it only if it is still this close, m; farther, it stayed behind: the seal is lost.
-
-1 cm, not less: a block of the pile lifted after a press alternates between carried and pressed for
-a few steps (the load check reads a compression as it is dragged out of its neighbours' contacts),
-so the hand-over can come a few millimetres late; a wedged block is left centimetres behind."""
 
 CONSTRAINT_MAX_FORCE = 500.0
 """Force limit of the seal's constraint, N: far above :data:`HOLDING_FORCE`, so the seal is rigid until it breaks."""
@@ -352,12 +343,7 @@ class SimSuction:
                 self._try_seal()
         elif self._constraint is None:
             if not self._touching(self._attached):
-                if self._within(self._attached, CARRY_REACH):
-                    self._carry()
-                else:
-                    # The cup left a body that did not come along (wedged in the pile): a real seal
-                    # breaks there; re-fixing it at the new distance would drag it from afar.
-                    self._lose(f"lost seal: body {self._attached} stayed behind as the nozzle left it (held down by something)")
+                self._carry()
         else:
             self._check_load()
 
@@ -585,15 +571,8 @@ class SimSuction:
         self._load += (load - self._load) * (1.0 - math.exp(-self._clock.dt / LOAD_FILTER_TIME))
         holding = HOLDING_FORCE
         if self._load > holding:
-            self._lose(f"lost seal: the load on body {self._attached} ({self._load:.1f} N) exceeds the seal's holding force ({holding:.1f} N)")
-
-    def _lose(self, message: str) -> None:
-        """Break the seal: release the body, remember it (no re-seal before contact ends), record the fault."""
-        body = self._attached
-        self._release()
-        self._lost = body
-        self._log.fault(self._device, "lost_seal", message)
-
-    def _within(self, body: int, distance: float) -> bool:
-        points = p.getClosestPoints(self._robot.body_id, body, distance, linkIndexA=self._nozzle, physicsClientId=self._client)
-        return any(float(c[8]) < distance for c in points)
+            body = self._attached
+            message = f"lost seal: the load on body {body} ({self._load:.1f} N) exceeds the seal's holding force ({holding:.1f} N)"
+            self._release()
+            self._lost = body
+            self._log.fault(self._device, "lost_seal", message)

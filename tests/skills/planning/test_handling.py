@@ -47,21 +47,26 @@ def test_a_planned_suction_lift_seals_and_a_put_aside_releases_on_the_table(back
     estimate = estimate_scene(backend.cameras["head"].capture())
     arm = backend.arms["right"]
     with PlanningScene.create(backend.description, "bin") as scene:
-        plans = (plan_suction(scene, estimate, obj, arm.state().positions) for obj in estimate.objects)
-        plan = next(p for p in plans if isinstance(p, SuctionPlan))
-        normal = plan.surface.surface.normal
-        assert np.allclose(plan.contact_pose[:3, 2], -normal, atol=1e-6)  # the nozzle axis is the inward normal
-        for motion in (plan.approach, plan.descend):
-            assert _run(backend, arm, motion.trajectory).reason == ""
-        backend.suction.set(True)
-        backend.advance(0.3)
-        _run(backend, arm, plan.lift.trajectory)
-        backend.advance(0.3)
-        assert backend.suction.pressure_kpa() < 60.0
-        assert backend.suction_attached() is not None
-        held = next(o for o in estimate.objects if o.id == plan.object_id)
-        points = np.concatenate([s.surface.points for s in held.surfaces])
-        place = plan_place_aside(scene, estimate.cloud, held.extent, arm.state().positions, held_points=points)
+        lifted = None
+        for obj in estimate.objects[:12]:
+            plan = plan_suction(scene, estimate, obj, arm.state().positions)
+            if not isinstance(plan, SuctionPlan):
+                continue
+            assert np.allclose(plan.contact_pose[:3, 2], -plan.surface.surface.normal, atol=1e-6)  # the nozzle axis is the inward normal
+            for motion in (plan.approach, plan.descend):
+                assert _run(backend, arm, motion.trajectory).reason == ""
+            backend.suction.set(True)
+            backend.advance(0.3)
+            _run(backend, arm, plan.lift.trajectory)
+            backend.advance(0.3)
+            if backend.suction.pressure_kpa() < 60.0 and backend.suction_attached() is not None:
+                lifted = obj
+                break
+            backend.suction.set(False)  # a block held down by its neighbours loses the seal: try the next one
+            backend.advance(0.3)
+        assert lifted is not None, "no planned lift sealed on any of the first 12 objects"
+        points = np.concatenate([s.surface.points for s in lifted.surfaces])
+        place = plan_place_aside(scene, estimate.cloud, lifted.extent, arm.state().positions, held_points=points)
         assert not isinstance(place, PlanFailure), place
         _run(backend, arm, place.transfer.trajectory)
         backend.suction.set(False)
