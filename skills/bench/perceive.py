@@ -61,6 +61,23 @@ def _crop_box(mask: NDArray[np.bool_], scale: int, margin: int) -> tuple[slice, 
     return slice(r0 * scale, r1 * scale), slice(c0 * scale, c1 * scale)
 
 
+def capture_scene(world: str, seed: int, n_blocks: int | None = None) -> Any:
+    """One head-camera frame of the seeded sim scene (the simulator is closed again); UsageError for bad options."""
+    from clutterbt.backends.sim.factory import create  # noqa: PLC0415 - heavy: imported when run
+
+    options: dict[str, Any] = {"world": world, "seed": seed}
+    if n_blocks is not None:
+        options["n_blocks"] = n_blocks
+    try:
+        backend = create(options)
+    except ValueError as error:
+        raise UsageError(f"backend 'sim': {error}") from None
+    try:
+        return backend.cameras["head"].capture()
+    finally:
+        backend.close()
+
+
 def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_blocks: int | None = None) -> list[Path]:
     """Capture the world's camera once, estimate the scene, write the overlays and summary into ``out_dir``.
 
@@ -78,24 +95,13 @@ def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_b
         raise UsageError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
     output_directory(out_dir)
     from clutterbt.backends.objectdb import load_blocks  # noqa: PLC0415
-    from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.workspace import BIN  # noqa: PLC0415
 
     from ..perception.colour import colour_clusters, container_mask  # noqa: PLC0415
     from ..perception.overlays import cluster_overlay, object_overlay, surface_overlay, top_identities  # noqa: PLC0415
     from ..perception.pipeline import PerceptionError, PerceptionParams, estimate_scene  # noqa: PLC0415
 
-    options: dict[str, Any] = {"world": world, "seed": seed}
-    if n_blocks is not None:
-        options["n_blocks"] = n_blocks
-    try:
-        backend = create(options)
-    except ValueError as error:
-        raise UsageError(f"backend 'sim': {error}") from None
-    try:
-        frame = backend.cameras["head"].capture()
-    finally:
-        backend.close()
+    frame = capture_scene(world, seed, n_blocks)
     db = load_blocks()
     names = {model_id: model.name for model_id, model in db.objects.items()}
     params = PerceptionParams()

@@ -28,14 +28,14 @@ import argparse
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from clutterbt.executive.cli.args import output_directory
 from clutterbt.executive.errors import UsageError
 from numpy.typing import NDArray
 
-from .perceive import MARGIN_PX, SCALE, WORLDS, _crop_box
+from .perceive import MARGIN_PX, SCALE, WORLDS, _crop_box, capture_scene
 
 if TYPE_CHECKING:
     from clutterbt.backends.types import RGBDFrame
@@ -173,7 +173,6 @@ def plan_sweep(world: str, seed: int, out_dir: Path, n_blocks: int | None = None
     if world not in WORLDS:
         raise UsageError(f"unknown world {world!r} for plan-sweep; expected one of: {', '.join(WORLDS)}")
     output_directory(out_dir)
-    from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.sim.snapshot import write_png  # noqa: PLC0415
     from clutterbt.backends.workspace import BIN  # noqa: PLC0415
 
@@ -181,17 +180,7 @@ def plan_sweep(world: str, seed: int, out_dir: Path, n_blocks: int | None = None
     from ..perception.pipeline import PerceptionError, PerceptionParams, estimate_scene  # noqa: PLC0415
     from ..planning.sweep import CRITERIA, choose_sweep  # noqa: PLC0415
 
-    options: dict[str, Any] = {"world": world, "seed": seed}
-    if n_blocks is not None:
-        options["n_blocks"] = n_blocks
-    try:
-        backend = create(options)
-    except ValueError as error:
-        raise UsageError(f"backend 'sim': {error}") from None
-    try:
-        frame = backend.cameras["head"].capture()
-    finally:
-        backend.close()
+    frame = capture_scene(world, seed, n_blocks)
     params = PerceptionParams()
     try:
         estimate = estimate_scene(frame, params=params)
