@@ -20,12 +20,13 @@ root:
           memory: true
           children:
             - Set: {name: NotYet, value: false, output: "{done}"}
-            - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}"}
+            - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}", clear: "{clear}"}
             - ExecuteTrajectory: {name: Approach, arm: right, trajectory: "{approach}"}
             - ExecuteTrajectory: {name: Descend, arm: right, trajectory: "{descend}"}
             - Suction: {name: VacuumOn, vacuum: true}
             - ExecuteTrajectory: {name: LiftALittle, arm: right, trajectory: "{lift}"}
             - CheckSeal: {pressure_kpa: "{pressure}"}
+            - ExecuteTrajectory: {name: RiseClear, arm: right, trajectory: "{clear}"}
             - selector:
                 name: KeepOrPutAside
                 memory: true

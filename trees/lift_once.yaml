@@ -19,12 +19,13 @@ root:
     children:
       - Perceive: {scene: "{scene}"}
       - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p}"}
-      - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}"}
+      - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}", clear: "{clear}"}
       - ExecuteTrajectory: {name: Approach, arm: right, trajectory: "{approach}"}
       - ExecuteTrajectory: {name: Descend, arm: right, trajectory: "{descend}"}
       - Suction: {name: SuctionOn, vacuum: true}
       - ExecuteTrajectory: {name: Lift, arm: right, trajectory: "{lift}"}
       - CheckSeal: {pressure_kpa: "{pressure}"}
+      - ExecuteTrajectory: {name: RiseClear, arm: right, trajectory: "{clear}"}
       - selector:
           name: KeepOrPutAside
           memory: true

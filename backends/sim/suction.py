@@ -31,8 +31,8 @@ A sealed nozzle *holds* the body in one of two ways, switching as the load does:
 - **carrying**: as soon as the nozzle pulls away (no contact left between them), a ``JOINT_FIXED``
   constraint between the tip link and the body, at their relative pose at that step, carries it;
   collisions between the nozzle and the body are off while it does. When the nozzle pushes the
-  body onto something again (the constraint in compression by more than :data:`HANDOVER_COMPRESSION`),
-  the constraint goes and contact takes over (a rigid constraint and a rigid support would
+  body onto something again (the constraint in compression by more than :data:`HANDOVER_COMPRESSION`
+  while the two touch), the constraint goes and contact takes over (a rigid constraint and a rigid support would
   otherwise fight over the lip's penetration).
 
 Pressure (absolute, kPa), as the nozzle's sensor reads it: a first-order lag with time constant
@@ -507,6 +507,18 @@ class SimSuction:
         contacts = p.getContactPoints(bodyA=self._robot.body_id, bodyB=body, linkIndexA=self._nozzle, physicsClientId=self._client)
         return any(float(c[8]) < CONTACT_DISTANCE for c in contacts)
 
+    def _near(self, body: int) -> bool:
+        """Whether the nozzle's geometry touches ``body`` now (closest points: the carried pair's collisions are off).
+
+        A compression counts as the nozzle pushing the body onto something only when they touch. A
+        block pulled out of the pile is pushed *up* by its neighbours as their contacts relax, which
+        compresses the constraint without any push from the nozzle; handing it to contact then lost
+        it at once (the nozzle has moved on) and re-fixed it at the new distance, step after step,
+        leaving a wedged block in the bin while it counted as attached.
+        """
+        points = p.getClosestPoints(self._robot.body_id, body, CONTACT_DISTANCE, linkIndexA=self._nozzle, physicsClientId=self._client)
+        return any(float(c[8]) < CONTACT_DISTANCE for c in points)
+
     def _carry(self) -> None:
         """Fix the sealed body to the tip at their relative pose now.
 
@@ -564,7 +576,7 @@ class SimSuction:
         axial = float(force @ axis)
         shear = float(np.linalg.norm(force - axial * axis))
         peel = float(np.linalg.norm(moment - float(moment @ axis) * axis)) / NOZZLE_RADIUS
-        if axial < -HANDOVER_COMPRESSION:
+        if axial < -HANDOVER_COMPRESSION and self._near(self._attached):
             self._press()
             return
         load = max(0.0, axial) + shear + peel

@@ -42,6 +42,13 @@ __all__ = [
 ]
 
 
+HOLDING_SCALE = 0.5
+"""Velocity and acceleration scale of motions that carry a held object (presentation, put-aside)."""
+
+SEALED_BELOW_KPA = 60.0
+"""A nozzle reading at least this (absolute, kPa) holds nothing: open air is ~101, a seal ~30."""
+
+
 class _Planner(Node):
     """A node that plans in a planning scene of its own (created on first use)."""
 
@@ -90,6 +97,7 @@ class PlanSuction(_Planner):
         "approach": PortInformation(JointTrajectory, description="current joints -> 6 cm above the surface"),
         "descend": PortInformation(JointTrajectory, description="straight along the normal onto the surface"),
         "lift": PortInformation(JointTrajectory, description="straight up 4 cm"),
+        "clear": PortInformation(JointTrajectory, description="then straight up 8 cm more, out of the pile"),
     }
 
     def update(self) -> Status:
@@ -107,6 +115,7 @@ class PlanSuction(_Planner):
         self.set_output("approach", plan.approach.trajectory)
         self.set_output("descend", plan.descend.trajectory)
         self.set_output("lift", plan.lift.trajectory)
+        self.set_output("clear", plan.clear.trajectory)
         self.emit(
             "suction_plan", object=candidate.id, surface=plan.surface.surface.id, yaw_deg=plan.yaw_deg, contact=plan.contact_pose[:3, 3].tolist()
         )
@@ -314,7 +323,7 @@ class CheckSeal(Node):
     """
 
     INPUT_PORTS = {
-        "threshold_kpa": PortInformation(float, required=False, default_value=60.0, description="sealed below this absolute pressure"),
+        "threshold_kpa": PortInformation(float, required=False, default_value=SEALED_BELOW_KPA, description="sealed below this absolute pressure"),
         "settle_s": PortInformation(float, required=False, default_value=0.3, description="wait before reading (sensor lag)"),
     }
     OUTPUT_PORTS = {"pressure_kpa": PortInformation(float, description="the reading")}
@@ -389,13 +398,13 @@ class VerifyHeld(_Planner):
         "arm": PortInformation(str, required=False, default_value="right", description="the suction arm"),
         "camera": PortInformation(str, required=False, default_value="head", description="the camera to show it to"),
         "distance_m": PortInformation(
-            float, required=False, default_value=0.55, description="object to camera distance, m (a Kinect V2 sees nothing nearer than 0.5 m)"
+            float, required=False, default_value=0.62, description="object to camera distance, m (a Kinect V2 sees nothing nearer than 0.5 m)"
         ),
         "look_at": PortInformation(
             list,
             required=False,
-            default_value=[0.35, -0.25, 0.05],
-            description="world point (m) the object is held towards: beside the bin, over the table",
+            default_value=[0.70, -0.05, 0.05],
+            description="world point (m) the object is held towards: in front of the bin (measured: the held cube 83-85 % visible there)",
         ),
         "threshold": PortInformation(float, required=False, default_value=0.5, description="least combined P(target)"),
     }
@@ -442,7 +451,10 @@ class VerifyHeld(_Planner):
                 if plan.path is None:
                     why = f"tilt {tilt:g} deg: view {k + 1}: {plan.reason}"
                     break
-                motions.append(time_path(plan.path, model.arms[arm].joints, model.joint_limits))
+                # Carrying: half speed, so the swing does not peel the seal (the load counts the peel moment).
+                motions.append(
+                    time_path(plan.path, model.arms[arm].joints, model.joint_limits, velocity_scale=HOLDING_SCALE, acceleration_scale=HOLDING_SCALE)
+                )
                 qs.append(ik.q)
             else:
                 self._motions = motions
@@ -465,6 +477,9 @@ class VerifyHeld(_Planner):
             if status != ActionStatus.SUCCEEDED:
                 return self.fail(f"arm {arm}: {status.name.lower()}: {self._handle.reason}")
             self._handle = None
+            suction = self.backend.suction
+            if suction is not None and suction.pressure_kpa() >= SEALED_BELOW_KPA:
+                return self.fail(f"lost the object on the way to the camera (nozzle at {suction.pressure_kpa():.0f} kPa)")
             frame = self.backend.cameras[str(self.get_input("camera"))].capture()
             centre = held_object_centre(arms[arm].tool_pose(), self._offset)
             view = identify_held(frame, centre)

@@ -51,6 +51,7 @@ class PlaceParams:
         drop_m: the held object's bottom is released this high above the table, m.
         retreat_m: straight up after the release, m.
         raise_m: straight up first when the held box starts in collision, m.
+        holding_scale: velocity and acceleration scale of the transfer (it carries the object).
         planner, timeout_s, seed: OMPL's, for the transfer.
     """
 
@@ -63,6 +64,7 @@ class PlaceParams:
     drop_m: float = 0.01
     retreat_m: float = 0.08
     raise_m: float = 0.10
+    holding_scale: float = 0.5
     planner: str = "RRTConnect"
     timeout_s: float = 1.0
     seed: int = 0
@@ -178,7 +180,7 @@ def plan_place_aside(
             path = transfer.path if raise_path is None else np.vstack([raise_path, transfer.path[1:]])
             return PlacePlan(
                 spot=spot,
-                transfer=timed_motion(scene.model, arm, path, "transfer"),
+                transfer=timed_motion(scene.model, arm, path, "transfer", params.holding_scale),
                 retreat=timed_motion(scene.model, arm, thin_path(up.path), "retreat"),
                 tried=tuple(tried),
             )

@@ -52,8 +52,8 @@ def presentation_poses(
     Args:
         camera_pose: ``T_world_camera`` 4x4 (optical frame: z forward).
         look_at: (3,) world point: the object is held on the ray from the camera towards it, m.
-            Beside the bin, over the table, the background is the grey table (no colour cluster)
-            and the pile is far outside the held-object mask.
+            Away from the arm's own links (they hide it) and 7 cm clear of the pile (the held-object
+            mask's radius); VerifyHeld's default is in front of the bin.
         distance_m: object centre to camera, m (a Kinect V2 sees nothing nearer than 0.5 m).
         offset_m: nozzle tip to object centre along the nozzle axis, m.
         tilts_deg: the tilts to offer.

@@ -64,6 +64,7 @@ class SuctionParams:
         press_m: how far past the detected surface the descent ends, m: 3 mm (depth noise is ~2 mm;
             the cup must touch to seal).
         lift_m: the lift "a little" before the pressure check, m: 4 cm.
+        clear_m: the rise after the check, out of the pile, m: 8 cm.
         step_m: Cartesian step of the descent and lift, m.
         clear_radius_m: around the descent axis, cloud points no higher than the contact are not
             obstacles (:func:`nozzle_column`): the nozzle's 10 mm radius plus the scene's 5 mm
@@ -81,6 +82,7 @@ class SuctionParams:
     approach_m: float = 0.06
     press_m: float = 0.003
     lift_m: float = 0.04
+    clear_m: float = 0.08
     step_m: float = 0.01
     clear_radius_m: float = 0.02
     max_surfaces: int = 3
@@ -103,6 +105,8 @@ class SuctionPlan:
         approach: from the current joints to the pre-contact pose (joint space, collision-free).
         descend: straight along -normal to the contact.
         lift: straight up by ``lift_m``.
+        clear: further straight up by ``clear_m`` after the seal check, so the object leaves the pile
+            vertically before any sideways motion drags it through its neighbours.
         tried: the candidates tried before this one, each with why it failed.
     """
 
@@ -113,6 +117,7 @@ class SuctionPlan:
     approach: ArmMotion
     descend: ArmMotion
     lift: ArmMotion
+    clear: ArmMotion
     tried: tuple[str, ...] = field(default_factory=tuple)
 
 
@@ -236,6 +241,10 @@ def plan_suction(
             if lift is None:
                 tried.append(f"{tag}: lift {why}")
                 continue
+            clear, why = _straight(model, arm, chain, scene, lift[-1], np.array([0.0, 0.0, 1.0]), params.clear_m, params.step_m)
+            if clear is None:
+                tried.append(f"{tag}: rise out of the pile {why}")
+                continue
             approach = plan_joint_path(
                 lambda q: scene.is_valid(arm, q),
                 q0,
@@ -257,6 +266,7 @@ def plan_suction(
                 approach=timed_motion(model, arm, approach.path, "approach"),
                 descend=timed_motion(model, arm, descend, "descend", params.slow_scale),
                 lift=timed_motion(model, arm, lift, "lift", params.slow_scale),
+                clear=timed_motion(model, arm, clear, "clear", params.slow_scale),
                 tried=tuple(tried),
             )
     return PlanFailure(f"suction: no collision-free approach, descent and lift for object {obj.id} ({len(tried)} candidates)", tuple(tried))
