@@ -15,8 +15,8 @@ TORCH_CPU_INDEX := https://download.pytorch.org/whl/cpu
 .PHONY: demo test lint typecheck pytest docs system venv clean
 
 demo: venv
-	$(BIN)/clutterbt run demo --out runs/demo
-	@echo "demo outputs: runs/demo (events.jsonl, summary.json, tree.svg, tree.png, tree.txt)"
+	$(BIN)/clutterbt run find_in_bin --backend sim --seed 2 --set "target={model: 1}" --out runs/find_in_bin
+	@echo "demo outputs: runs/find_in_bin (report.html first; events.jsonl, summary.json, tree.svg/png, artifacts/)"
 
 test: venv lint typecheck pytest
 
