@@ -7,11 +7,14 @@ names it, and the tree ends SUCCESS. The oracle (not the robot) checks what the 
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import py_trees
 import pytest
 from clutterbt.executive.load import load_tree
+from clutterbt.executive.runlog import read_events
+from clutterbt.executive.runner import RunSettings
 from clutterbt.executive.testing import run_tree
 
 
@@ -34,3 +37,20 @@ def test_a_short_episode_ends_success_holding_the_target() -> None:
         backend.close()
     assert result.outcome == "SUCCESS", result.reason
     assert model == 1  # the nozzle holds a cube
+
+
+def test_a_wrong_object_lifted_is_put_aside_and_the_search_goes_on(tmp_path: Path) -> None:
+    """Seed 2, target "a plank" at a low threshold: the first lift takes a wedge, which verification rejects."""
+    from clutterbt.backends.sim.factory import create
+
+    backend: Any = create({"world": "bin", "seed": 2})
+    try:
+        tree = load_tree("find_in_bin", params={"target": {"model": 4}, "threshold": 0.3, "max_cycles": 2})
+        run_tree(tree, backend=backend, settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False))
+    finally:
+        backend.close()
+    events = read_events(tmp_path / "events.jsonl")
+    finished = [(e["node"].rsplit("/", 1)[-1], e["new"]) for e in events if e.get("event") == "status" and e.get("new") in ("SUCCESS", "FAILURE")]
+    assert ("VerifyHeld", "FAILURE") in finished
+    assert ("Transfer", "SUCCESS") in finished  # put aside on the table
+    assert [name for name, _ in finished].count("Perceive") >= 2  # and perceived again
