@@ -1,8 +1,8 @@
 # Paper A's "simple" baseline (Sec. IV-C, Table IV): remove objects one by one until the target is held.
 #   clutterbt run find_in_bin_simple --backend sim --seed 3 --set "target={model: 4, colour: yellow}"
-# One cycle: perceive; lift the target when its probability passes the threshold, else the most
-# liftable object (an un-occluded flat face on top of the pile); verify it; keep it when it is the
-# target, else put it aside. No sweeps. At most max_lifts lifts.
+# One cycle: perceive; lift the target when its probability passes the threshold and the lift can be
+# made, else the most liftable object (an un-occluded flat face on top of the pile); verify it; keep
+# it when it is the target, else put it aside. No sweeps. At most max_lifts lifts.
 tree: find_in_bin_simple
 description: One-by-one removal (paper A's simple strategy) until the target is held.
 params:
@@ -27,17 +27,26 @@ root:
         children:
           - Perceive: {scene: "{scene}"}
           - selector:
-              name: ChooseObject
-              memory: true
-              children:
-                - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
-                - SelectLiftable: {scene: "{scene}", candidate: "{candidate}"}
-          - selector:
               name: LiftOrGiveUp
               memory: true
               children:
                 - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
                 - Failure: {name: OutOfLifts, message: "gave up: max_lifts lifts made"}
           - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
-          - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
+          - selector:
+              name: TargetElseMostLiftable
+              memory: true
+              children:
+                - sequence:
+                    name: LiftTarget
+                    memory: true
+                    children:
+                      - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                      - subtree: {file: lift_and_verify, name: LiftTheTarget, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
+                - sequence:
+                    name: RemoveOne
+                    memory: true
+                    children:
+                      - SelectLiftable: {scene: "{scene}", candidate: "{liftable}"}
+                      - subtree: {file: lift_and_verify, name: LiftMostLiftable, ports: {scene: "{scene}", candidate: "{liftable}", target: $target, done: "{done}"}}
           - Check: {name: TargetHeld, value: "{done}", expected: true}
