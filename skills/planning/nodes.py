@@ -37,6 +37,7 @@ __all__ = [
     "SelectLiftable",
     "Suction",
     "VerifyHeld",
+    "liftability_order",
     "most_liftable",
     "register",
 ]
@@ -350,8 +351,8 @@ class CheckSeal(Node):
         return self.fail(f"not sealed: {pressure:.1f} kPa >= {threshold:g} kPa")
 
 
-def most_liftable(scene: SceneEstimate) -> ObjectEstimate | None:
-    """The object the one-by-one baseline lifts next: un-occluded flat faces first, then the highest, then the largest.
+def liftability_order(scene: SceneEstimate) -> list[ObjectEstimate]:
+    """The objects in the order the one-by-one baseline tries them: un-occluded flat faces first, then the highest, then the largest.
 
     The paper's "simple" strategy removes objects one after another; the most liftable is the one a
     suction cup reaches best: a flat upward face nothing covers, on top of the pile.
@@ -363,23 +364,46 @@ def most_liftable(scene: SceneEstimate) -> ObjectEstimate | None:
         top = max((float(np.max(s.surface.points[:, 2])) for s in obj.surfaces), default=-math.inf)
         return (int(clear) + int(bool(flat)), top, len(obj.pixels))
 
-    return max(scene.objects, key=key, default=None)
+    return sorted(scene.objects, key=key, reverse=True)
 
 
-class SelectLiftable(Node):
-    """Writes the `candidate` the one-by-one removal baseline lifts next (:func:`most_liftable`); FAILURE when the bin looks empty."""
+def most_liftable(scene: SceneEstimate) -> ObjectEstimate | None:
+    """The first object of :func:`liftability_order`, or None for an empty scene."""
+    order = liftability_order(scene)
+    return order[0] if order else None
 
-    INPUT_PORTS = {"scene": PortInformation(SceneEstimate, description="the perceived scene")}
-    OUTPUT_PORTS = {"candidate": PortInformation(ObjectEstimate, description="the most liftable object")}
+
+class SelectLiftable(_Planner):
+    """Writes the `candidate` the one-by-one removal baseline lifts next: the most liftable object a suction lift can be planned for.
+
+    Objects are tried in :func:`liftability_order`, at most `max_tries`; FAILURE when the bin looks
+    empty or none of them can be lifted (then the baseline has nothing left to do).
+    """
+
+    INPUT_PORTS = {
+        "scene": PortInformation(SceneEstimate, description="the perceived scene"),
+        "arm": PortInformation(str, required=False, default_value="right", description="the suction arm"),
+        "max_tries": PortInformation(int, required=False, default_value=6, description="most objects tried"),
+    }
+    OUTPUT_PORTS = {"candidate": PortInformation(ObjectEstimate, description="the most liftable object that can be lifted")}
 
     def update(self) -> Status:
+        from .suction import plan_suction  # noqa: PLC0415 - loaded when used
+
+        arm = str(self.get_input("arm"))
+        if problem := self.check_arm(arm):
+            return self.fail(problem)
         scene: SceneEstimate = self.get_input("scene")
-        best = most_liftable(scene)
-        if best is None:
+        order = liftability_order(scene)
+        if not order:
             return self.fail("no object to lift: the scene is empty")
-        self.set_output("candidate", best)
-        self.feedback_message = f"object {best.id}"
-        return Status.SUCCESS
+        planning = self.planning_scene()
+        for obj in order[: int(self.get_input("max_tries"))]:
+            if not isinstance(plan_suction(planning, scene, obj, self.arm_q(arm), arm=arm), PlanFailure):
+                self.set_output("candidate", obj)
+                self.feedback_message = f"object {obj.id}"
+                return Status.SUCCESS
+        return self.fail(f"none of the {min(len(order), int(self.get_input('max_tries')))} most liftable objects can be lifted")
 
 
 class VerifyHeld(_Planner):

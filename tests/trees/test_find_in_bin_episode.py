@@ -54,3 +54,17 @@ def test_a_wrong_object_lifted_is_put_aside_and_the_search_goes_on(tmp_path: Pat
     assert ("VerifyHeld", "FAILURE") in finished
     assert ("Transfer", "SUCCESS") in finished  # put aside on the table
     assert [name for name, _ in finished].count("Perceive") >= 2  # and perceived again
+
+
+def test_the_simple_baseline_runs_and_ends_holding_the_target() -> None:
+    from clutterbt.backends.sim.factory import create
+
+    backend: Any = create({"world": "bin", "seed": 2})
+    try:
+        result, _ = run_tree(load_tree("find_in_bin_simple", params={"target": {"model": 1}}), backend=backend)
+        held = backend.suction_attached()
+        model = next((o.model for o in backend.scene.objects if o.body_id == held), None)
+    finally:
+        backend.close()
+    assert result.outcome == "SUCCESS", result.reason
+    assert model == 1
