@@ -15,7 +15,7 @@ import pytest
 from clutterbt.executive.load import load_tree
 from clutterbt.executive.runlog import read_events
 from clutterbt.executive.runner import RunSettings
-from clutterbt.executive.testing import run_tree
+from clutterbt.executive.testing import mock, run_tree
 
 
 @pytest.fixture(autouse=True)
@@ -40,20 +40,31 @@ def test_a_short_episode_ends_success_holding_the_target() -> None:
 
 
 def test_a_wrong_object_lifted_is_put_aside_and_the_search_goes_on(tmp_path: Path) -> None:
-    """Seed 2, target "a plank" at a low threshold: the first lift takes a wedge, which verification rejects."""
+    """Seed 2, a cube is lifted; verification is mocked to say "not the target": it goes on the table, and the search perceives again.
+
+    The mock keeps the test about the tree's recovery, whatever perception makes of the view.
+    """
     from clutterbt.backends.sim.factory import create
 
     backend: Any = create({"world": "bin", "seed": 2})
     try:
-        tree = load_tree("find_in_bin", params={"target": {"model": 4}, "threshold": 0.3, "max_cycles": 2})
-        run_tree(tree, backend=backend, settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False))
+        tree = load_tree("find_in_bin", params={"target": {"model": 1}, "max_cycles": 2})
+        run_tree(
+            tree,
+            backend=backend,
+            mocks=[mock("**/VerifyHeld", "FAILURE")],
+            settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False),
+        )
+        on_table = backend.suction_attached() is None
     finally:
         backend.close()
     events = read_events(tmp_path / "events.jsonl")
     finished = [(e["node"].rsplit("/", 1)[-1], e["new"]) for e in events if e.get("event") == "status" and e.get("new") in ("SUCCESS", "FAILURE")]
-    assert ("VerifyHeld", "FAILURE") in finished
-    assert ("Transfer", "SUCCESS") in finished  # put aside on the table
-    assert [name for name, _ in finished].count("Perceive") >= 2  # and perceived again
+    assert ("CheckSeal", "SUCCESS") in finished  # something was lifted
+    assert ("Transfer", "SUCCESS") in finished  # and put aside on the table
+    assert ("Release", "SUCCESS") in finished
+    assert on_table
+    assert [name for name, _ in finished].count("Perceive") >= 2  # and the search perceived again
 
 
 def test_the_simple_baseline_runs_and_ends_holding_the_target() -> None:
