@@ -14,11 +14,20 @@ import dataclasses
 import enum
 import json
 import math
+import sys
+from contextlib import nullcontext
 from pathlib import Path
 from typing import IO, Any
 
 MAX_TEXT = 300
 MAX_ITEMS = 32
+
+REPR_ARRAY_THRESHOLD = 64
+"""Arrays with more elements than this are printed summarised (numpy's ``...``) inside a cut ``repr``.
+
+A cut repr keeps only :data:`MAX_TEXT` characters, but numpy prints every element of an array up to
+its default threshold of 1000 elements first: a perception result's dataclasses hold dozens of
+point arrays, and printing them cost ~0.4 s per Perceive (more than the perception itself)."""
 
 
 def summarise(value: Any, depth: int = 0) -> Any:
@@ -65,7 +74,11 @@ def summarise(value: Any, depth: int = 0) -> Any:
 
 
 def _cut_repr(value: Any) -> str:
-    text = repr(value)
+    """``repr(value)`` cut to :data:`MAX_TEXT` characters, large arrays in it summarised (see :data:`REPR_ARRAY_THRESHOLD`)."""
+    # Only when numpy is loaded (no numpy, no arrays): the executive itself does not import it.
+    numpy = sys.modules.get("numpy")
+    with numpy.printoptions(threshold=REPR_ARRAY_THRESHOLD) if numpy is not None else nullcontext():
+        text = repr(value)
     return text if len(text) <= MAX_TEXT else text[: MAX_TEXT - 3] + "..."
 
 

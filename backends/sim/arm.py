@@ -29,7 +29,8 @@ feed-forward) at the start of each step. Then:
   it is;
 - after its end, the action SUCCEEDS as soon as every joint is within :data:`TRACKING_TOLERANCE` of
   the final waypoint, or FAILS after :data:`SETTLE_TIMEOUT` with ``did not reach the goal: joint X
-  off by Y rad`` (``goal_tolerance`` fault), holding where it is;
+  off by Y rad`` (``goal_tolerance`` fault), holding where it is; a succeeded action is final (one
+  ``result`` event): the arm then holds the final waypoint and checks nothing more;
 - ``cancel()`` ends it at once as CANCELLED; the arm then decelerates to a stop within its
   acceleration limits (all joints together, along the direction it was moving: at most
   ``velocity / acceleration`` = 0.5 s for HIRO and MICO2) and holds;
@@ -362,6 +363,8 @@ class SimArm:
         self._log = log
         self._indices = robot.joint_indices(group.joints)
         self._forces = [robot.effort(n) for n in group.joints]
+        self._zeros = np.zeros(len(self._indices))
+        self._zeros.setflags(write=False)  # shared: the hold command's velocities at every step after a trajectory's end
         self._limits = MappingProxyType({n: robot.model.joint_limits[n] for n in group.joints})
         self._prismatic = frozenset(n for n in group.joints if robot.is_prismatic(n))
         self._motion: _Motion | None = None
@@ -429,7 +432,7 @@ class SimArm:
         k = self._clock.steps - motion.start_step
         plan = motion.plan
         if k >= plan.last:
-            self._robot.command_indices(self._indices, self._forces, plan.positions[-1], np.zeros(len(self._indices)))
+            self._robot.command_indices(self._indices, self._forces, plan.positions[-1], self._zeros)
             motion.holding = motion.handle is None
             return
         self._robot.command_indices(self._indices, self._forces, plan.positions[k], plan.velocities[k])
@@ -442,7 +445,7 @@ class SimArm:
         handle = motion.handle
         k = self._clock.steps - motion.start_step
         plan = motion.plan
-        measured, _ = self._robot.measure(self._indices)
+        measured = self._robot.measure_positions(self._indices)
         handle._set_elapsed(k * self._clock.dt)
         if k <= plan.last:
             error = np.abs(measured - plan.positions[k])
@@ -461,7 +464,11 @@ class SimArm:
         j = int(np.argmax(error))
         if error[j] <= TRACKING_TOLERANCE:
             self._end(handle, ActionStatus.SUCCEEDED)
-            motion.holding = True
+            # Done with the handle: holding the goal needs no more checks. Keeping the handle made every
+            # later step of the tick measure the joints and report the success again (a result event per
+            # physics step), and could even turn the succeeded handle into FAILED (goal_tolerance) had a
+            # load pushed the holding arm off its goal more than SETTLE_TIMEOUT after the end.
+            self._motion = _Motion(plan, motion.start_step, None, holding=True)
             return
         if (k - plan.last) * self._clock.dt >= SETTLE_TIMEOUT:
             n = self._group.joints[j]

@@ -158,6 +158,7 @@ class SimRobot:
         self._prismatic = prismatic
         self._clock = clock
         self._busy = False
+        self._gains: dict[int, tuple[list[float], list[float]]] = {}
         self.joint_names: tuple[str, ...] = tuple(model.joint_limits)
 
     @classmethod
@@ -256,6 +257,11 @@ class SimRobot:
         states = p.getJointStates(self.body_id, indices, physicsClientId=self.client_id)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
+    def measure_positions(self, indices: Sequence[int]) -> FloatArray:
+        """Measured positions (J,) of the joints at pybullet ``indices`` (the per-step fast path of :meth:`measure`)."""
+        states = p.getJointStates(self.body_id, indices, physicsClientId=self.client_id)
+        return np.array([s[0] for s in states])
+
     def joint_state(self, names: Sequence[str]) -> JointState:
         """Measured positions and velocities of ``names`` now, stamped with the clock."""
         q, v = self.measure(self.joint_indices(names))
@@ -278,15 +284,19 @@ class SimRobot:
     def command_indices(self, indices: Sequence[int], forces: Sequence[float], positions: FloatArray, velocities: FloatArray) -> None:
         """As :meth:`command`, by pybullet joint indices with their force limits (the per-step fast path)."""
         count = len(indices)
+        gains = self._gains.get(count)
+        if gains is None:
+            # The same gains every call: build the lists once per arm size instead of at every physics step.
+            gains = self._gains[count] = ([POSITION_GAIN] * count, [VELOCITY_GAIN] * count)
         p.setJointMotorControlArray(
             self.body_id,
             indices,
             p.POSITION_CONTROL,
             targetPositions=positions.tolist(),
             targetVelocities=velocities.tolist(),
-            forces=list(forces),
-            positionGains=[POSITION_GAIN] * count,
-            velocityGains=[VELOCITY_GAIN] * count,
+            forces=forces if isinstance(forces, list | tuple) else list(forces),
+            positionGains=gains[0],
+            velocityGains=gains[1],
             physicsClientId=self.client_id,
         )
 

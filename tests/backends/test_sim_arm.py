@@ -338,3 +338,32 @@ def test_module_documents_its_tolerances() -> None:
     doc = arm_module.__doc__ or ""
     for name in ("START_TOLERANCE", "TRACKING_TOLERANCE", "PATH_TOLERANCE", "SETTLE_TIMEOUT", "VELOCITY_MARGIN", "ACCELERATION_MARGIN"):
         assert name in doc
+
+
+class _Events:
+    """An event sink that keeps every event (kind and fields)."""
+
+    def __init__(self) -> None:
+        self.events: list[tuple[str, dict[str, object]]] = []
+
+    def emit(self, event: str, **fields: object) -> None:
+        self.events.append((event, fields))
+
+
+def test_a_success_is_reported_once_and_then_the_arm_just_holds(hiro: Rig) -> None:
+    # The arm used to keep checking a succeeded trajectory at every physics step until the next
+    # execute: a result event per step, and the joints measured for nothing.
+    events = _Events()
+    hiro.log.attach(events)
+    right = hiro.arms["right"]
+    model = hiro.robot.model
+    q1 = offset_ik(model, model.home, right.joint_names, right.tool_frame, (0.03, 0.0, -0.03))
+    handle = right.execute(smooth_move(right.joint_names, right.state().positions, q1, right.limits, scale=0.95))
+    hiro.run(handle)
+    assert handle.status() is ActionStatus.SUCCEEDED, handle.reason
+    hiro.step(round(1.5 / DT))  # longer than the settle timeout: the handle must stay SUCCEEDED
+    results = [fields for kind, fields in events.events if kind == "result"]
+    assert [r["status"] for r in results] == ["succeeded"]
+    assert handle.status() is ActionStatus.SUCCEEDED
+    assert not right.busy
+    assert np.max(np.abs(right.state().positions - q1)) <= TRACKING_TOLERANCE

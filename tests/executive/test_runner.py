@@ -571,3 +571,24 @@ def test_run_result_statuses_and_actions_match_the_summary(make_runner: MakeRunn
     result = runner.run()
     assert result.statuses == runner.statuses()
     assert result.actions == summary_of(result)["actions_by_type"]
+
+
+def test_a_deep_value_with_large_arrays_is_cut_without_printing_them_whole() -> None:
+    # Perception results hold dozens of point arrays below numpy's summarising threshold of 1000
+    # elements: their cut repr must not print every element (that cost more than the perception).
+    import dataclasses
+
+    import numpy as np
+    from clutterbt.executive.runlog import MAX_TEXT, summarise
+
+    @dataclasses.dataclass
+    class Surface:
+        points: Any
+
+    deep = [[[[Surface(np.arange(900.0).reshape(300, 3))]]]]  # the surface is below the depth limit: a cut repr
+    text = summarise(deep)[0][0][0][0]
+    assert isinstance(text, str)
+    assert len(text) <= MAX_TEXT
+    assert "Surface(points=array([[  0.,   1.,   2.]," in text
+    assert "[897., 898., 899.]]" in text  # summarised: numpy's "..." for the middle rows, the last rows shown
+    assert np.get_printoptions()["threshold"] == 1000  # numpy's options are left as they were
