@@ -671,6 +671,34 @@ def _frames_section(model: RunModel) -> str:
     return f'<section id="frames"><h2>Perception frames <label class="small"><input type="checkbox" id="showplans" checked> plans</label></h2>{orphans}{"".join(cards)}</section>'
 
 
+def _verification_section(model: RunModel) -> str:
+    """The views a held object was shown in (``verification_view`` events), with what each showed."""
+    views = [e for e in model.events if e.get("event") == "verification_view"]
+    if not views:
+        return ""
+    cards = []
+    for index, event in enumerate(views):
+        uri = _data_uri(model.run_dir, event.get("image"))
+        picture = (
+            f'<img class="view" src="{uri}" alt="view {index + 1}">' if uri else f'<p class="muted">image not found: {_e(event.get("image"))}</p>'
+        )
+        surfaces = "".join(
+            f"<li>{_e(_dict(sf).get('kind'))}, fit {_e(_dict(sf).get('fit') or 'none')}: "
+            + ", ".join(f"#{_e(_list(m)[0])} {_num(_list(m)[1]):.2f}" for m in _list(_dict(sf).get("top")) if len(_list(m)) == 2)
+            + "</li>"
+            for sf in _list(event.get("surfaces"))
+        )
+        top = sorted(((str(k), _num(v)) for k, v in _dict(event.get("probabilities")).items()), key=lambda kv: -kv[1])[:3]
+        models = ", ".join(f"model {_e(k)}: {v:.2f}" for k, v in top) or "nothing identified"
+        cards.append(f"""
+<div class="card">
+  <h3>view {index + 1} <a href="#tree" data-tick="{_e(event.get("tick"))}">tick {_e(event.get("tick"))}</a>
+      <span class="muted">{_seconds(event.get("t"))} · {_e(event.get("node", ""))} · colour {_e(event.get("colour") or "none")}</span></h3>
+  <div class="framerow"><div>{picture}</div><div><p>{models}</p><ul>{surfaces or "<li>no surface seen</li>"}</ul></div></div>
+</div>""")
+    return f'<section id="verification"><h2>Held-object views</h2>{"".join(cards)}</section>'
+
+
 def _problems_section(model: RunModel) -> str:
     rows = []
     for failed in model.failed_plans[:MAX_LISTED]:
@@ -786,7 +814,8 @@ def _page_data(model: RunModel) -> str:
     return json.dumps(data, separators=(",", ":")).replace("<", "\\u003c")
 
 
-_CSS = """
+_CSS = """img.view{max-width:100%;border-radius:6px}
+
 :root{--ok:#2e9e48;--okf:#c8efcf;--bad:#d64541;--badf:#f9d0cd;--run:#e0a100;--runf:#fde7b0;--inv:#9aa0a6;--invf:#eceff1;--ink:#1f2933;--mut:#6b7785;--line:#e3e7eb}
 *{box-sizing:border-box}body{margin:0;font:14px/1.45 system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;color:var(--ink);background:#f5f7f9}
 main{max-width:1400px;margin:0 auto;padding:16px 20px 60px}
@@ -890,6 +919,7 @@ def render_report(run_dir: Path) -> str:
             _tree_section(model),
             _timeline(model),
             _frames_section(model),
+            _verification_section(model),
             _problems_section(model),
             _figures(model),
             _log_section(model),

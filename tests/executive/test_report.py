@@ -328,3 +328,25 @@ def test_a_tree_event_cut_by_the_log_is_completed_from_tree_txt(fake_run: Path) 
     assert model.nodes == NODES
     assert "the other 2 are taken from tree.txt" in " ".join(model.notes)
     assert "/Find/Move" in [leaf.path for leaf in model.leaves]
+
+
+def test_held_object_views_are_shown_with_what_each_saw(fake_run: Path) -> None:
+    (fake_run / "artifacts" / "VerifyHeld-001-view.png").write_bytes(tiny_png())
+    view = {
+        "event": "verification_view",
+        "tick": 5,
+        "t": 0.25,
+        "node": "/Main/VerifyHeld",
+        "image": "artifacts/VerifyHeld-001-view.png",
+        "colour": "red",
+        "surfaces": [{"kind": "plane", "fit": "rectangle", "top": [[1, 1.0]]}],
+        "probabilities": {"1": 0.9, "2": 0.1},
+    }
+    with (fake_run / "events.jsonl").open("a", encoding="utf-8") as log:
+        log.write(json.dumps(view) + "\n")
+    text = render_report(fake_run)
+    checker = check_self_contained(text)
+    assert "Held-object views" in text
+    assert "model 1: 0.90" in text
+    assert "plane, fit rectangle: #1 1.00" in text
+    assert checker.mismatched == []
