@@ -46,7 +46,7 @@ from scipy.spatial import cKDTree
 
 from .occlusion import cylinder_axis_point
 from .types import DetectedSurface, FloatArray, SurfaceIdentity
-from .vec import cross3
+from .vec import cross3, plane_basis, unit3
 
 DEFAULT_MAX_GAP_MM = 10.0
 DEFAULT_MAX_ANGLE_DEG = 90.0
@@ -192,7 +192,7 @@ def _convex_from(own: _Prepared, other_points: FloatArray, tol: float) -> bool:
     """
     surface = own.surface
     if surface.kind != "cylinder" or surface.axis is None or surface.radius is None:
-        normal = _unit(np.asarray(surface.normal, dtype=np.float64))
+        normal = unit3(np.asarray(surface.normal, dtype=np.float64))
         heights = own.points @ normal
         level = float(np.percentile(other_points @ normal, _CONVEX_PERCENTILE))
         if level - float(heights.min()) <= tol - 1e-9:
@@ -226,13 +226,13 @@ def object_pose_extent(surfaces: Sequence[SurfaceIdentity | DetectedSurface]) ->
     if len(points) == 0:
         raise ValueError("the object's surfaces have no points")
     largest = detected[0] if len(detected) == 1 else max(detected, key=_area)  # one surface: no areas needed
-    z = _unit(_normal_at(largest, np.asarray(largest.centroid, dtype=np.float64)[None])[0])
-    e1, e2 = _plane_basis(z)
+    z = unit3(_normal_at(largest, np.asarray(largest.centroid, dtype=np.float64)[None])[0])
+    e1, e2 = plane_basis(z)
     own = _points(largest)
     source = own if len(own) >= 3 else points
     coords = np.stack([source @ e1, source @ e2], axis=1)
     direction = _min_area_rectangle_direction(coords)
-    x = _unit(direction[0] * e1 + direction[1] * e2)
+    x = unit3(direction[0] * e1 + direction[1] * e2)
     if x[int(np.argmax(np.abs(x)))] < 0:
         x = -x
     y = cross3(z, x)
@@ -262,10 +262,10 @@ def _normal_at(surface: DetectedSurface, points: FloatArray, axis_point: FloatAr
 
     ``axis_point`` optionally passes the cylinder's :func:`cylinder_axis_point` already computed.
     """
-    normal = _unit(np.asarray(surface.normal, dtype=np.float64))
+    normal = unit3(np.asarray(surface.normal, dtype=np.float64))
     if surface.kind != "cylinder" or surface.axis is None or surface.radius is None:
         return np.repeat(normal[None], len(points), axis=0)
-    axis = _unit(np.asarray(surface.axis, dtype=np.float64))
+    axis = unit3(np.asarray(surface.axis, dtype=np.float64))
     rel = points - (cylinder_axis_point(surface) if axis_point is None else axis_point)
     radial = rel - (rel @ axis)[:, None] * axis
     norms = np.linalg.norm(radial, axis=1, keepdims=True)
@@ -293,14 +293,14 @@ def _area(surface: DetectedSurface) -> float:
     if len(pts) < 3:
         return 0.0
     if surface.kind == "cylinder" and surface.axis is not None and surface.radius is not None:
-        axis = _unit(np.asarray(surface.axis, dtype=np.float64))
+        axis = unit3(np.asarray(surface.axis, dtype=np.float64))
         normal = np.asarray(surface.normal, dtype=np.float64)
-        c1 = _unit(normal - (normal @ axis) * axis)
+        c1 = unit3(normal - (normal @ axis) * axis)
         c2 = cross3(axis, c1)
         rel = pts - cylinder_axis_point(surface)
         coords = np.stack([rel @ axis, float(surface.radius) * np.arctan2(rel @ c2, rel @ c1)], axis=1)
     else:
-        e1, e2 = _plane_basis(_unit(np.asarray(surface.normal, dtype=np.float64)))
+        e1, e2 = plane_basis(unit3(np.asarray(surface.normal, dtype=np.float64)))
         coords = np.stack([pts @ e1, pts @ e2], axis=1)
     return _hull_area(coords, len(pts))
 
@@ -363,20 +363,3 @@ def _min_area_rectangle_direction(coords: FloatArray) -> FloatArray:
     if best is None:
         return np.array([1.0, 0.0])
     return best[1]
-
-
-def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _unit(cross3(helper, normal))
-    e2 = cross3(normal, e1)
-    return e1, e2
-
-
-def _unit(vector: FloatArray) -> FloatArray:
-    """``vector`` scaled to unit length (ValueError when it is zero)."""
-    norm = float(np.linalg.norm(vector))
-    if norm < 1e-12:
-        raise ValueError("zero-length direction")
-    unit: FloatArray = vector / norm
-    return unit

@@ -56,7 +56,7 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from .types import DetectedSurface, FloatArray
-from .vec import cross3
+from .vec import cross3, plane_basis, unit3
 
 _Map = Callable[[FloatArray], FloatArray]
 """A map from world points (N, 3) to a surface's 2-D coordinates (N, 2), or back."""
@@ -203,8 +203,8 @@ def _ring_points(surface: DetectedSurface, ring: float, spacing: float) -> Float
     """(M, 3) world points ``ring`` m outside the surface's boundary, about every ``spacing`` m."""
     if surface.kind == "plane":
         origin = np.asarray(surface.centroid, dtype=np.float64)
-        normal = _unit(np.asarray(surface.normal, dtype=np.float64))
-        e1, e2 = _plane_basis(normal)
+        normal = unit3(np.asarray(surface.normal, dtype=np.float64))
+        e1, e2 = plane_basis(normal)
 
         def to_2d(points: FloatArray) -> FloatArray:
             rel = points - origin
@@ -324,9 +324,9 @@ def cylinder_axis_point(surface: DetectedSurface) -> FloatArray:
     not on the axis; the offset ``k`` along the normal is the median over the points of the ``k`` that
     puts each at ``radius`` from the axis (``centroid - radius * normal`` without points).
     """
-    axis = _unit(np.asarray(surface.axis, dtype=np.float64))
+    axis = unit3(np.asarray(surface.axis, dtype=np.float64))
     normal = np.asarray(surface.normal, dtype=np.float64)
-    c1 = _unit(normal - (normal @ axis) * axis)
+    c1 = unit3(normal - (normal @ axis) * axis)
     centroid = np.asarray(surface.centroid, dtype=np.float64)
     radius = float(surface.radius or 0.0)
     points = np.asarray(surface.points, dtype=np.float64).reshape(-1, 3)
@@ -347,19 +347,11 @@ def cylinder_axis_point(surface: DetectedSurface) -> FloatArray:
 
 def _cylinder_frame(surface: DetectedSurface) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """(axis point nearest the centroid, unit axis, unit radial direction at the centroid, axis x radial)."""
-    axis = _unit(np.asarray(surface.axis, dtype=np.float64))
+    axis = unit3(np.asarray(surface.axis, dtype=np.float64))
     normal = np.asarray(surface.normal, dtype=np.float64)
-    c1 = _unit(normal - (normal @ axis) * axis)
+    c1 = unit3(normal - (normal @ axis) * axis)
     c2 = cross3(axis, c1)
     return cylinder_axis_point(surface), axis, c1, c2
-
-
-def _plane_basis(normal: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Two unit vectors (3,) spanning the plane orthogonal to the unit ``normal``, right-handed with it."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _unit(cross3(helper, normal))
-    e2 = cross3(normal, e1)
-    return e1, e2
 
 
 def _signed_area(polygon: FloatArray) -> float:
@@ -367,12 +359,3 @@ def _signed_area(polygon: FloatArray) -> float:
     x, y = polygon[:, 0], polygon[:, 1]
     xn, yn = np.concatenate([x[1:], x[:1]]), np.concatenate([y[1:], y[:1]])  # np.roll(., -1) without its overhead
     return 0.5 * float(np.sum(x * yn - xn * y))
-
-
-def _unit(vector: FloatArray) -> FloatArray:
-    """``vector`` scaled to unit length (ValueError when it is zero)."""
-    norm = float(np.linalg.norm(vector))
-    if norm < 1e-12:
-        raise ValueError("zero-length direction")
-    unit: FloatArray = vector / norm
-    return unit
