@@ -231,9 +231,7 @@ class PlanHome(_Planner):
     OUTPUT_PORTS = {"trajectory": PortInformation(JointTrajectory, description="current joints -> home")}
 
     def update(self) -> Status:
-        from .kinematics import arm_chain  # noqa: PLC0415 - loaded when used
-        from .motion import plan_joint_path  # noqa: PLC0415
-        from .timing import time_path  # noqa: PLC0415
+        from .timing import time_path  # noqa: PLC0415 - loaded when used
 
         arm = str(self.get_input("arm"))
         if problem := self.check_arm(arm):
@@ -242,13 +240,12 @@ class PlanHome(_Planner):
         planning.clear_obstacles()
         model = self.backend.description
         joints = model.arms[arm].joints
-        chain = arm_chain(model, arm)
         home = np.array([model.home[j] for j in joints])
         start = self.arm_q(arm)
         if float(np.max(np.abs(start - home))) < 1e-3:
             self.set_output("trajectory", JointTrajectory(joint_names=joints, times=np.zeros(1), positions=start[None, :]))
             return Status.SUCCESS
-        plan = plan_joint_path(lambda q: planning.is_valid(arm, q), start, home, chain.lower, chain.upper, seed=int(self.get_input("seed")))
+        plan = planning.plan(arm, start, home, seed=int(self.get_input("seed")))
         if plan.path is None:
             return self.fail(f"no way home for arm {arm}: {plan.reason}")
         self.set_output("trajectory", time_path(plan.path, joints, model.joint_limits))
@@ -446,7 +443,6 @@ class VerifyHeld(_Planner):
 
     def _plan_views(self, arm: str) -> str:
         from .kinematics import arm_chain, solve_ik  # noqa: PLC0415 - loaded when used
-        from .motion import plan_joint_path  # noqa: PLC0415
         from .present import presentation_poses  # noqa: PLC0415
         from .timing import time_path  # noqa: PLC0415
 
@@ -471,7 +467,7 @@ class VerifyHeld(_Planner):
                 if ik.q is None or not planning.is_valid(arm, ik.q):
                     why = f"tilt {tilt:g} deg: view {k + 1} {'out of reach' if ik.q is None else 'in collision'}"
                     break
-                plan = plan_joint_path(lambda x: planning.is_valid(arm, x), qs[-1], ik.q, chain.lower, chain.upper, seed=k)
+                plan = planning.plan(arm, qs[-1], ik.q, seed=k)
                 if plan.path is None:
                     why = f"tilt {tilt:g} deg: view {k + 1}: {plan.reason}"
                     break

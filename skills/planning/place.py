@@ -25,7 +25,6 @@ from numpy.typing import NDArray
 
 from .commands import ArmMotion, PlanFailure
 from .kinematics import arm_chain, cartesian_path, linear_tool_path, solve_ik
-from .motion import plan_joint_path
 from .paths import thin_path
 from .scene import PlanningScene
 from .timing import timed_motion
@@ -160,16 +159,7 @@ def plan_place_aside(
             if not scene.is_valid(arm, ik.q):
                 tried.append(f"{tag}: release pose in collision ({', '.join(scene.collisions(arm, ik.q)[:3])})")
                 continue
-            transfer = plan_joint_path(
-                lambda q: scene.is_valid(arm, q),
-                q0,
-                ik.q,
-                chain.lower,
-                chain.upper,
-                planner=params.planner,
-                timeout_s=params.timeout_s,
-                seed=params.seed,
-            )
+            transfer = scene.plan(arm, q0, ik.q, planner=params.planner, timeout_s=params.timeout_s, seed=params.seed)
             if transfer.path is None:
                 tried.append(f"{tag}: transfer {transfer.reason}")
                 continue

@@ -43,16 +43,19 @@ import ctypes
 import math
 import os
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import TracebackType
-from typing import Self
+from typing import TYPE_CHECKING, Self
 
 import numpy as np
 import numpy.typing as npt
 import pybullet as p
 from clutterbt.backends.robot_model import RobotModel, parse_urdf
 from clutterbt.backends.workspace import BIN, TABLE, BinGeometry, TableGeometry
+
+if TYPE_CHECKING:
+    from .motion import PlanResult
 
 __all__ = [
     "MAX_COMPOUND_CHILDREN",
@@ -680,6 +683,36 @@ class PlanningScene:
                 if not self.is_valid(arm, a + (b - a) * (k / steps)):
                     return i
         return None
+
+    def plan(
+        self, arm: str, start: FloatArray, goal: FloatArray, *, planner: str = "RRTConnect", timeout_s: float = 1.0, seed: int = 0
+    ) -> PlanResult:
+        """A joint-space plan of ``arm`` from ``start`` to ``goal`` (J,) rad in this scene: :func:`.motion.plan_joint_path` on :meth:`is_valid` and the arm's limits."""
+        from .motion import plan_joint_path  # noqa: PLC0415 - ompl loads with the first plan
+
+        info = self._arms[arm]
+        return plan_joint_path(lambda q: self.is_valid(arm, q), start, goal, info.lower, info.upper, planner=planner, timeout_s=timeout_s, seed=seed)
+
+    def checked_cartesian(
+        self, arm: str, q: FloatArray, tool_poses: Sequence[FloatArray] | FloatArray, thin_tol_rad: float
+    ) -> tuple[FloatArray | None, str]:
+        """The thinned joint path (N, J) whose tool follows ``tool_poses`` (world 4x4) from ``q``, valid in this scene; else (None, why).
+
+        :func:`.kinematics.cartesian_path`, then :func:`.paths.thin_path` (fewer rest-to-rest vias), then
+        :meth:`check_path`; the reason names the first colliding pair.
+        """
+        from .kinematics import cartesian_path  # noqa: PLC0415
+        from .paths import thin_path  # noqa: PLC0415
+
+        result = cartesian_path(self.model, arm, q, list(tool_poses))
+        if result.path is None:
+            return None, result.reason
+        path = thin_path(result.path, thin_tol_rad)
+        bad = self.check_path(arm, path)
+        if bad is not None:
+            hits = self.collisions(arm, path[min(bad + 1, len(path) - 1)])
+            return None, f"collides ({', '.join(hits[:3]) or 'between waypoints'})"
+        return path, ""
 
     @property
     def obstacle_bodies(self) -> tuple[int, ...]:

@@ -34,14 +34,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from clutterbt.backends.robot_model import RobotModel
 from clutterbt.skills.perception.types import ObjectEstimate, SceneEstimate, SurfaceIdentity
 from numpy.typing import NDArray
 
 from .commands import ArmMotion, PlanFailure
-from .kinematics import ArmChain, arm_chain, cartesian_path, linear_tool_path, solve_ik
-from .motion import plan_joint_path
-from .paths import thin_path
+from .kinematics import ArmChain, arm_chain, linear_tool_path, solve_ik
 from .scene import PlanningScene
 from .timing import timed_motion
 
@@ -172,18 +169,9 @@ def nozzle_pose(point: FloatArray, normal: FloatArray, yaw_rad: float) -> FloatA
 
 
 def _straight(
-    model: RobotModel, arm: str, chain: ArmChain, scene: PlanningScene, q: FloatArray, direction: FloatArray, distance: float, step: float
+    scene: PlanningScene, arm: str, chain: ArmChain, q: FloatArray, direction: FloatArray, distance: float, step: float
 ) -> tuple[FloatArray | None, str]:
-    poses = linear_tool_path(chain.fk(q), direction, distance, step)
-    result = cartesian_path(model, arm, q, poses[1:], chain=chain)
-    if result.path is None:
-        return None, result.reason
-    path = thin_path(result.path, THIN_TOL_RAD)
-    bad = scene.check_path(arm, path)
-    if bad is not None:
-        hits = scene.collisions(arm, path[min(bad + 1, len(path) - 1)])
-        return None, f"collides ({', '.join(hits[:3]) or 'between waypoints'})"
-    return path, ""
+    return scene.checked_cartesian(arm, q, linear_tool_path(chain.fk(q), direction, distance, step)[1:], THIN_TOL_RAD)
 
 
 def plan_suction(
@@ -233,28 +221,19 @@ def plan_suction(
             if not scene.is_valid(arm, ik.q):
                 tried.append(f"{tag}: pre-contact pose in collision ({', '.join(scene.collisions(arm, ik.q)[:3])})")
                 continue
-            descend, why = _straight(model, arm, chain, scene, ik.q, -normal, params.approach_m + params.press_m, params.step_m)
+            descend, why = _straight(scene, arm, chain, ik.q, -normal, params.approach_m + params.press_m, params.step_m)
             if descend is None:
                 tried.append(f"{tag}: descent {why}")
                 continue
-            lift, why = _straight(model, arm, chain, scene, descend[-1], np.array([0.0, 0.0, 1.0]), params.lift_m, params.step_m)
+            lift, why = _straight(scene, arm, chain, descend[-1], np.array([0.0, 0.0, 1.0]), params.lift_m, params.step_m)
             if lift is None:
                 tried.append(f"{tag}: lift {why}")
                 continue
-            clear, why = _straight(model, arm, chain, scene, lift[-1], np.array([0.0, 0.0, 1.0]), params.clear_m, params.step_m)
+            clear, why = _straight(scene, arm, chain, lift[-1], np.array([0.0, 0.0, 1.0]), params.clear_m, params.step_m)
             if clear is None:
                 tried.append(f"{tag}: rise out of the pile {why}")
                 continue
-            approach = plan_joint_path(
-                lambda q: scene.is_valid(arm, q),
-                q0,
-                ik.q,
-                chain.lower,
-                chain.upper,
-                planner=params.planner,
-                timeout_s=params.timeout_s,
-                seed=params.seed,
-            )
+            approach = scene.plan(arm, q0, ik.q, planner=params.planner, timeout_s=params.timeout_s, seed=params.seed)
             if approach.path is None:
                 tried.append(f"{tag}: approach {approach.reason}")
                 continue

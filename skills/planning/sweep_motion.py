@@ -26,9 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .commands import ArmMotion, PlanFailure
-from .kinematics import ArmChain, arm_chain, cartesian_path, linear_tool_path, solve_ik
-from .motion import plan_joint_path
-from .paths import thin_path
+from .kinematics import ArmChain, arm_chain, linear_tool_path, solve_ik
 from .scene import PlanningScene
 from .sweep import SweepCandidate, SweepChoice
 from .timing import timed_motion
@@ -89,19 +87,6 @@ class SweepMotion:
         return (self.approach, self.enter, self.sweep, self.retreat)
 
 
-def _follow(
-    scene: PlanningScene, arm: str, chain: ArmChain, q: FloatArray, poses: Sequence[FloatArray] | FloatArray, tol: float
-) -> tuple[FloatArray | None, str]:
-    result = cartesian_path(scene.model, arm, q, list(poses), chain=chain)
-    if result.path is None:
-        return None, result.reason
-    path = thin_path(result.path, tol)
-    bad = scene.check_path(arm, path)
-    if bad is not None:
-        return None, f"collides ({', '.join(scene.collisions(arm, path[min(bad + 1, len(path) - 1)])[:3]) or 'between waypoints'})"
-    return path, ""
-
-
 def _plan_one(
     scene: PlanningScene, cloud: FloatArray, candidate: SweepCandidate, q0: FloatArray, arm: str, chain: ArmChain, params: SweepMotionParams
 ) -> tuple[tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None, str]:
@@ -112,21 +97,19 @@ def _plan_one(
     if ik.q is None:
         return None, "approach pose out of reach"
     scene.clear_obstacles()  # entry, sweep and retreat push the objects: static geometry only
-    enter, why = _follow(scene, arm, chain, ik.q, linear_tool_path(above, UP * -1.0, params.clearance_m, 0.01)[1:], params.thin_tol_rad)
+    enter, why = scene.checked_cartesian(arm, ik.q, linear_tool_path(above, UP * -1.0, params.clearance_m, 0.01)[1:], params.thin_tol_rad)
     if enter is None:
         return None, f"entry {why}"
-    sweep, why = _follow(scene, arm, chain, enter[-1], poses[1:], params.thin_tol_rad)
+    sweep, why = scene.checked_cartesian(arm, enter[-1], poses[1:], params.thin_tol_rad)
     if sweep is None:
         return None, f"sweep {why}"
-    retreat, why = _follow(scene, arm, chain, sweep[-1], linear_tool_path(poses[-1], UP, params.clearance_m, 0.01)[1:], params.thin_tol_rad)
+    retreat, why = scene.checked_cartesian(arm, sweep[-1], linear_tool_path(poses[-1], UP, params.clearance_m, 0.01)[1:], params.thin_tol_rad)
     if retreat is None:
         return None, f"retreat {why}"
     scene.set_obstacles(cloud)
     if not scene.is_valid(arm, ik.q):
         return None, f"approach pose in collision ({', '.join(scene.collisions(arm, ik.q)[:3])})"
-    approach = plan_joint_path(
-        lambda q: scene.is_valid(arm, q), q0, ik.q, chain.lower, chain.upper, planner=params.planner, timeout_s=params.timeout_s, seed=params.seed
-    )
+    approach = scene.plan(arm, q0, ik.q, planner=params.planner, timeout_s=params.timeout_s, seed=params.seed)
     if approach.path is None:
         return None, f"approach {approach.reason}"
     return (approach.path, enter, sweep, retreat), ""
