@@ -20,7 +20,9 @@ Physics: a fixed step of ``1 / physics_hz`` seconds (:data:`PHYSICS_HZ` = 240 Hz
 default and what its contact parameters are tuned for), :data:`SOLVER_ITERATIONS` solver
 iterations (also while the scene is generated), gravity -9.81 m/s^2 along z, deterministic overlapping pairs: the same options and the
 same commands give bit-identical runs. Resting scene objects may sleep (Bullet deactivates a body
-at rest for 2 s; a moving body wakes what it touches), and so does the robot while nothing
+at rest for 2 s; a moving body wakes what it touches; with the ``early_sleep`` option, the default,
+the scene's objects are put to sleep once none has moved 1 mm or 1 degree in 0.5 s, see
+:mod:`~clutterbt.backends.sim.settle`), and so does the robot while nothing
 commands it: a still pile costs almost no physics time (>50x real time with 30 blocks, the robot
 at home). Bullet joins bodies into one simulation island when their bounding boxes (grown by its
 2 cm contact threshold) overlap, so a moving arm within a few centimetres of the pile wakes the
@@ -71,6 +73,7 @@ from .depth_noise import DepthNoiseModel
 from .gripper import SimGripper
 from .render import Renderer
 from .robot import BASE_LINK, DeviceLog, SimClock, SimRobot
+from .settle import Settler
 from .suction import SimSuction
 
 if TYPE_CHECKING:
@@ -142,6 +145,8 @@ class SimOptions:
         obstacles: table world: how many obstacles (None: the scene's default).
         interfering: table world: how many of them interfere with the grasp (None: the scene's choice).
         physics_hz: physics steps per second.
+        early_sleep: put the scene's objects to sleep once nothing has moved for 0.5 s
+            (:mod:`~clutterbt.backends.sim.settle`), instead of only after Bullet's 2 s at rest.
     """
 
     world: World = "bin"
@@ -153,6 +158,7 @@ class SimOptions:
     obstacles: int | None = None
     interfering: int | None = None
     physics_hz: float = PHYSICS_HZ
+    early_sleep: bool = True
 
     def as_dict(self) -> dict[str, Any]:
         """The options that are set, JSON-able."""
@@ -182,6 +188,7 @@ class SimBackend:
         suction: SimSuction | None,
         gripper: SimGripper | None,
         cameras: Mapping[str, Camera],
+        settler: Settler | None = None,
     ) -> None:
         self.options = options
         self.client_id = client_id
@@ -195,6 +202,7 @@ class SimBackend:
         self._suction = suction
         self._gripper = gripper
         self._cameras = MappingProxyType(dict(cameras))
+        self._settler = settler
         self._asked = 0.0
         self._closed = False
 
@@ -266,11 +274,19 @@ class SimBackend:
                     seed=options.seed,
                     rgb_intrinsics=KINECT_V2_COLOUR_QHD,
                 )
+            settler = None
+            if options.early_sleep:
+
+                def held() -> tuple[int, ...]:
+                    body = suction.attached_body() if suction is not None else gripper.held_body() if gripper is not None else None
+                    return () if body is None else (body,)
+
+                settler = Settler(client, [obj.body_id for obj in scene.objects], dt, exclude=held)
         except BaseException:
             if p.isConnected(physicsClientId=client):
                 p.disconnect(physicsClientId=client)
             raise
-        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras)
+        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler)
 
     # -- RobotBackend ------------------------------------------------------------------------------
 
@@ -325,7 +341,7 @@ class SimBackend:
         self._asked += dt
         steps = round(self._asked / self._clock.dt) - self._clock.steps
         client = self.client_id
-        arms, suction, gripper = self._arm_list, self._suction, self._gripper
+        arms, suction, gripper, settler = self._arm_list, self._suction, self._gripper, self._settler
         for _ in range(steps):
             for arm in arms:
                 arm.pre_step()
@@ -337,6 +353,8 @@ class SimBackend:
                 suction.post_step()
             if gripper is not None:
                 gripper.post_step()
+            if settler is not None:
+                settler.post_step()
         self._refresh_busy()
 
     def attach_event_sink(self, sink: EventSink) -> None:
@@ -353,6 +371,7 @@ class SimBackend:
             "renderer": self._renderer.name,
             "robot": self.robot.model.name,
             "physics_hz": self.options.physics_hz,
+            "early_sleeps": self._settler.forced if self._settler is not None else 0,
         }
 
     def close(self) -> None:

@@ -16,6 +16,7 @@ target          apple|banana|cup|bottle table world: the target's class; default
 obstacles       integer 0..20           table world: obstacles on the table; default: the scene's
 interfering     integer 0..obstacles    table world: obstacles in the way of the grasp; default: the scene's
 physics_hz      number 60..2000         physics steps per second; default 240
+early_sleep     boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
 ==============  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
@@ -32,7 +33,7 @@ from .backend import PHYSICS_HZ, RendererChoice, SimBackend, SimOptions, World
 
 __all__ = ["OPTIONS", "TARGETS", "create", "parse_options"]
 
-OPTIONS: tuple[str, ...] = ("world", "seed", "gui", "renderer", "n_blocks", "target", "obstacles", "interfering", "physics_hz")
+OPTIONS: tuple[str, ...] = ("world", "seed", "gui", "renderer", "n_blocks", "target", "obstacles", "interfering", "physics_hz", "early_sleep")
 """Every option the sim backend accepts."""
 
 TARGETS: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
@@ -67,6 +68,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     obstacles = _integer(options, "obstacles", None, 0, 20)
     interfering = _integer(options, "interfering", None, 0, 20)
     physics_hz = _number(options, "physics_hz", PHYSICS_HZ, 60.0, 2000.0)
+    early_sleep = _boolean(options, "early_sleep", True)
     for name, value, own in (
         ("n_blocks", n_blocks, "bin"),
         ("target", target, "table"),
@@ -91,6 +93,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         obstacles=obstacles,
         interfering=interfering,
         physics_hz=physics_hz,
+        early_sleep=early_sleep,
     )
 
 

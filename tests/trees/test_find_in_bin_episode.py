@@ -67,6 +67,30 @@ def test_a_wrong_object_lifted_is_put_aside_and_the_search_goes_on(tmp_path: Pat
     assert [name for name, _ in finished].count("Perceive") >= 2  # and the search perceived again
 
 
+def test_a_buried_target_needs_a_sweep_first(tmp_path: Path) -> None:
+    """Seed 6: the only red square bar is wholly hidden (the oracle's visible fraction is 0): the first cycle sweeps and lifts nothing."""
+    from clutterbt.backends.sim.factory import create
+    from clutterbt.backends.sim.oracle import SimOracle
+
+    backend: Any = create({"world": "bin", "seed": 6})
+    try:
+        with SimOracle(backend) as oracle:
+            fractions = oracle.visibility("head")
+            copies = [o.body_id for o in oracle.objects if o.kind == "block" and int(o.model) == 7 and o.colour == "red"]
+        tree = load_tree("find_in_bin", params={"target": {"model": 7, "colour": "red"}, "max_cycles": 1})
+        run_tree(tree, backend=backend, settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False))
+    finally:
+        backend.close()
+    assert copies
+    assert all(fractions[body] == 0.0 for body in copies)
+    storage = py_trees.blackboard.Blackboard.storage
+    assert storage.get("/sweeps") == 1
+    assert storage.get("/lifts", 0) == 0
+    events = read_events(tmp_path / "events.jsonl")
+    swept = [e for e in events if e.get("event") == "status" and e["node"].endswith("/SweepOnce") and e.get("new") == "SUCCESS"]
+    assert swept, "the sweep was planned and executed"
+
+
 def test_the_simple_baseline_runs_and_ends_holding_the_target() -> None:
     from clutterbt.backends.sim.factory import create
 
