@@ -32,7 +32,7 @@ import importlib.resources
 import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Literal, TypeAlias, cast
@@ -253,6 +253,9 @@ class ObjectDatabase:
     colours: Mapping[str, RGB]
     density_kg_m3: float = 700.0
     source: str = "<memory>"
+    # the colour sub-databases, made on first use: the probability tables perception memoises per
+    # database object are only reused if the same sub-database comes back for a colour
+    _in_colour: dict[str, ObjectDatabase] = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "surfaces", MappingProxyType(dict(sorted(self.surfaces.items()))))
@@ -274,6 +277,26 @@ class ObjectDatabase:
         """The real object a model stands for: itself when real, ``stands_for`` when virtual."""
         model = self.objects[object_id]
         return model.stands_for if model.stands_for is not None else model.id
+
+    def in_colour(self, name: str) -> ObjectDatabase:
+        """The database of the object models that come in colour ``name``, with every surface model.
+
+        Eq. 4-5's P(O_m, S_m) counts a surface "over all model objects"; a detected surface of a
+        known colour can only belong to a model made in that colour, so counting over those models
+        is the same rule on the database a coloured scene has (paper A's scenes were one colour).
+        A virtual model comes in its real object's colours. The same object is returned on every
+        call for a colour.
+
+        Raises:
+            KeyError: ``name`` is not one of :attr:`colours`.
+        """
+        if name not in self.colours:
+            raise KeyError(f"unknown colour {name!r} (known: {', '.join(self.colours)})")
+        cache = self._in_colour
+        if name not in cache:
+            objects = {oid: o for oid, o in self.objects.items() if name in o.colours}
+            cache[name] = ObjectDatabase(self.surfaces, objects, self.colours, self.density_kg_m3, f"{self.source} (colour {name})")
+        return cache[name]
 
     def colour_rgb(self, name: str) -> RGB:
         """The RGB (each in [0, 1]) of a colour name."""

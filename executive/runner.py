@@ -232,10 +232,24 @@ class Runner:
                 result = RunResult(
                     outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions), bad_input
                 )
+                self._shutdown_nodes()
                 self.log.emit("end", outcome=outcome, reason=reason, ticks=self.ticks, clock_time=clock_time, wall_time=wall)
                 self.log.close()
                 self._write_outputs(result, started_at)
         return result
+
+    def _shutdown_nodes(self) -> None:
+        """Let every node release what it holds (py_trees' ``shutdown``: planning scenes' pybullet clients).
+
+        A node failing to shut down is logged as a ``warning`` event; the others still shut down.
+        """
+        if not self._is_setup:
+            return
+        for path, behaviour in self.built.nodes:
+            try:
+                behaviour.shutdown()
+            except Exception as error:  # noqa: BLE001 - one node's failure must not keep the others' resources or lose the log
+                self.log.emit("warning", node=path, message=f"shutdown failed: {type(error).__name__}: {error}")
 
     def _loop(self, start_clock: float) -> tuple[str, str]:
         period = self.settings.tick_period

@@ -4,7 +4,7 @@
 # One cycle: perceive; if the target's probability passes the threshold, lift and verify it
 # (lift_and_verify.yaml; a wrong object is put aside); else, or when the lift cannot be made, sweep
 # (sweep.yaml). The cycle repeats until the target is held, within max_lifts lifts and max_sweeps
-# sweeps (the paper's limits), after which the search ends FAILURE saying so.
+# sweeps (the paper's limits); when neither is left the search ends at once, FAILURE saying so.
 tree: find_in_bin
 description: Perceive; lift and verify the target when P >= threshold, else sweep; repeat until it is held (paper A, Fig. 4).
 params:
@@ -18,6 +18,7 @@ blackboard:
   sweeps: 0
   lifts: 0
   done: false
+  gave_up: false
 run:
   tick_period: 0.05
   max_duration: 1800
@@ -54,5 +55,17 @@ root:
                             - Check: {name: SweepsLeft, value: "{sweeps}", op: "<", expected: $max_sweeps}
                             - Increment: {name: CountSweep, value: "{sweeps}", result: "{sweeps}"}
                             - subtree: {file: sweep, name: SweepOnce, ports: {scene: "{scene}", criterion: $criterion}}
-                      - Failure: {name: OutOfActions, message: "gave up: no lift or sweep left within the limits (max_lifts, max_sweeps)"}
-                - Check: {name: TargetHeld, value: "{done}", expected: true}
+                      # Nothing left to do: perceiving again would see the same bin, so the cycle ends the search.
+                      - Set: {name: NothingLeft, value: true, output: "{gave_up}"}
+                - selector:
+                    name: CycleEnd
+                    memory: true
+                    children:
+                      - Check: {name: TargetHeld, value: "{done}", expected: true}
+                      - Check: {name: OutOfActions, value: "{gave_up}", expected: true}
+      - selector:
+          name: Outcome
+          memory: true
+          children:
+            - Check: {name: Held, value: "{done}", expected: true}
+            - Failure: {name: GaveUp, message: "gave up: no lift or sweep left within the limits (max_lifts, max_sweeps)"}

@@ -13,40 +13,65 @@ params:
 blackboard:
   lifts: 0
   done: false
+  gave_up: false
 run:
   tick_period: 0.05
   max_duration: 1800
 root:
-  retry:
-    name: UntilHeld
-    attempts: $max_cycles
-    child:
-      sequence:
-        name: Cycle
-        memory: true
-        children:
-          - Perceive: {scene: "{scene}"}
-          - selector:
-              name: LiftOrGiveUp
+  sequence:
+    name: FindInBin
+    memory: true
+    children:
+      - retry:
+          name: UntilHeld
+          attempts: $max_cycles
+          child:
+            sequence:
+              name: Cycle
               memory: true
               children:
-                - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
-                - Failure: {name: OutOfLifts, message: "gave up: max_lifts lifts made"}
-          - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
-          - selector:
-              name: TargetElseMostLiftable
-              memory: true
-              children:
-                - sequence:
-                    name: LiftTarget
+                - Perceive: {scene: "{scene}"}
+                - selector:
+                    name: LiftOrGiveUp
                     memory: true
                     children:
-                      - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
-                      - subtree: {file: lift_and_verify, name: LiftTheTarget, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
-                - sequence:
-                    name: RemoveOne
+                      - sequence:
+                          name: Lift
+                          memory: true
+                          children:
+                            - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
+                            - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
+                            - selector:
+                                name: TargetElseMostLiftable
+                                memory: true
+                                children:
+                                  - sequence:
+                                      name: LiftTarget
+                                      memory: true
+                                      children:
+                                        - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                        - subtree: {file: lift_and_verify, name: LiftTheTarget, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
+                                  - sequence:
+                                      name: RemoveOne
+                                      memory: true
+                                      children:
+                                        - SelectLiftable: {scene: "{scene}", candidate: "{liftable}"}
+                                        - subtree: {file: lift_and_verify, name: LiftMostLiftable, ports: {scene: "{scene}", candidate: "{liftable}", target: $target, done: "{done}"}}
+                      - sequence:
+                          name: OutOfLifts
+                          memory: true
+                          children:
+                            - Check: {name: NoLiftsLeft, value: "{lifts}", op: ">=", expected: $max_lifts}
+                            - Set: {name: NothingLeft, value: true, output: "{gave_up}"}
+                - selector:
+                    name: CycleEnd
                     memory: true
                     children:
-                      - SelectLiftable: {scene: "{scene}", candidate: "{liftable}"}
-                      - subtree: {file: lift_and_verify, name: LiftMostLiftable, ports: {scene: "{scene}", candidate: "{liftable}", target: $target, done: "{done}"}}
-          - Check: {name: TargetHeld, value: "{done}", expected: true}
+                      - Check: {name: TargetHeld, value: "{done}", expected: true}
+                      - Check: {name: OutOfActions, value: "{gave_up}", expected: true}
+      - selector:
+          name: Outcome
+          memory: true
+          children:
+            - Check: {name: Held, value: "{done}", expected: true}
+            - Failure: {name: GaveUp, message: "gave up: max_lifts lifts made"}

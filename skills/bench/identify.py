@@ -7,7 +7,9 @@ imports the oracle, and nothing in here is used by a skill.
 
 identify (Sec. III-D, Table I): full-bin scenes of seeds ``S, S+1, ...`` (the default bin scene:
 4 copies of each of the 7 block models), one head-camera frame each, run through
-``estimate_scene`` with ``method="proposed"`` and ``method="no_occlusion_aware"`` on the same frame.
+``estimate_scene`` with ``method="proposed"`` and ``method="no_occlusion_aware"`` on the same frame,
+both with every object model a candidate (``colour_prior=False``: the paper's scenes were one
+colour), and once more proposed with the colour prior, as the executive runs it (row ``proposed_colour``).
 For every block the oracle gives its visible fraction (pixels visible / pixels rendered alone): an
 **occluded** case when 0.20 <= f <= 0.80, an **un-occluded** case when f >= 0.95, else not counted
 (:func:`classify_case`). Cases are collected per model until each has ``--cases`` of both kinds or
@@ -62,9 +64,17 @@ __all__ = [
 
 CaseKind: TypeAlias = Literal["occluded", "unoccluded"]
 
-METHODS: tuple[str, ...] = ("proposed", "no_occlusion_aware")
-"""The two methods of Table I, in its row order."""
-METHOD_LABELS: dict[str, str] = {"proposed": "Proposed", "no_occlusion_aware": "No occlusion-aware"}
+METHODS: tuple[str, ...] = ("proposed", "no_occlusion_aware", "proposed_colour")
+"""The rows per sub-table: Table I's two methods as the paper ran them (every object model a
+candidate, the paper's scenes being one colour), then the proposed method as the executive runs it,
+with the colour prior (only the models made in the object's colour)."""
+METHOD_LABELS: dict[str, str] = {"proposed": "Proposed", "no_occlusion_aware": "No occlusion-aware", "proposed_colour": "Proposed + colour prior"}
+VARIANTS: dict[str, tuple[str, bool]] = {
+    "proposed": ("proposed", False),
+    "no_occlusion_aware": ("no_occlusion_aware", False),
+    "proposed_colour": ("proposed", True),
+}
+"""Row -> (``estimate_scene`` method, ``PerceptionParams.colour_prior``)."""
 KINDS: tuple[CaseKind, ...] = ("unoccluded", "occluded")
 
 OCCLUDED_RANGE = (0.20, 0.80)
@@ -98,7 +108,7 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"
 
 
 class _Estimate(Protocol):
-    def __call__(self, frame: Any, *, method: str = ..., timings: dict[str, float] | None = ...) -> SceneEstimate: ...
+    def __call__(self, frame: Any, *, method: str = ..., params: Any = ..., timings: dict[str, float] | None = ...) -> SceneEstimate: ...
 
 
 # -- scoring (pure) ------------------------------------------------------------------------------
@@ -246,15 +256,16 @@ def _pipeline() -> _Estimate:
 
 
 def _scene_cases(seed: int, estimator: _Estimate | None = None) -> list[Case]:
-    """Build the bin scene of ``seed``, capture the head camera, run both methods, score every block."""
+    """Build the bin scene of ``seed``, capture the head camera, run every row's method (:data:`VARIANTS`), score every block."""
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415 - heavy: imported when run
     from clutterbt.backends.sim.oracle import SimOracle  # noqa: PLC0415 - benchmark-only ground truth
+    from clutterbt.skills.perception.pipeline import PerceptionParams  # noqa: PLC0415 - heavy: imported when run
 
     estimate = estimator or _pipeline()
     backend = create({"world": "bin", "seed": seed})
     try:
         frame = backend.cameras["head"].capture()
-        estimates = {method: estimate(frame, method=method) for method in METHODS}
+        estimates = {row: estimate(frame, method=method, params=PerceptionParams(colour_prior=prior)) for row, (method, prior) in VARIANTS.items()}
         with SimOracle(backend) as oracle:
             seg = oracle.segmentation("head")
             fractions = oracle.visibility("head")
@@ -297,8 +308,8 @@ def collect(seed: int, quota: int, max_scenes: int, workers: int, models: Sequen
     return result, used
 
 
-def _cell(ours: int, cases: int, paper: int) -> str:
-    return f"{ours}/{cases} ({paper})"
+def _cell(ours: int, cases: int, paper: int | None) -> str:
+    return f"{ours}/{cases}" + (f" ({paper})" if paper is not None else "")
 
 
 class IdentifyBench:
@@ -334,13 +345,14 @@ class IdentifyBench:
         for sub, title, kind, k in SUB_TABLES:
             table.add_row(f"({sub}) {title}", *[""] * (len(MODEL_IDS) + 1), style="bold")
             for method in METHODS:
+                row = PAPER_TABLE_I[sub].get(method)
                 cells = [
-                    _cell(result.count(m, kind, method, k), result.count(m, kind), PAPER_TABLE_I[sub][method][i]) for i, m in enumerate(MODEL_IDS)
+                    _cell(result.count(m, kind, method, k), result.count(m, kind), row[i] if row is not None else None)
+                    for i, m in enumerate(MODEL_IDS)
                 ]
                 total = sum(result.count(m, kind) for m in MODEL_IDS)
                 ours = sum(result.count(m, kind, method, k) for m in MODEL_IDS)
-                paper = sum(PAPER_TABLE_I[sub][method])
-                cells.append(f"{ours}/{total} ({paper}/{30 * len(MODEL_IDS)})")
+                cells.append(f"{ours}/{total}" + (f" ({sum(row)}/{30 * len(MODEL_IDS)})" if row is not None else ""))
                 table.add_row(f"  {METHOD_LABELS[method]}", *cells)
             table.add_section()
         short = [f"{m}:{kind[:2]} {result.count(m, kind)}" for m in MODEL_IDS for kind in KINDS if result.count(m, kind) < quota]

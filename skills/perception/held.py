@@ -45,7 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .colour import colour_clusters, valid_world_points
 from .identify import normalise, object_probabilities, surface_probabilities
-from .pipeline import PerceptionError, PerceptionParams, default_db, visible_size_mm
+from .pipeline import PerceptionError, PerceptionParams, default_db, identification_db, visible_size_mm
 from .shapes import fit_surface
 from .surfaces import detect_all_surfaces
 from .types import ColourCluster, SurfaceIdentity
@@ -261,7 +261,8 @@ def identify_held(
             )
             best_fit = max(fits, key=lambda f: f.area_ratio) if fits else None
             identities.append(SurfaceIdentity(surface=surface, occluded=False, fit=best_fit, probabilities=probabilities))
-        objects = object_probabilities([s.probabilities for s in identities], database, fold=params.fold_virtual)
+        models = identification_db(database, dominant.colour, params)
+        objects = object_probabilities([s.probabilities for s in identities], models, fold=params.fold_virtual)
     except (ValueError, np.linalg.LinAlgError) as error:
         raise PerceptionError(f"held-object identification failed on the frame from camera '{frame.camera}': {error}") from error
     return HeldView(colour=dominant.colour, surfaces=tuple(identities), probabilities=objects)

@@ -16,7 +16,7 @@ from clutterbt.executive.registry import NodeRegistry
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
-from .pipeline import PerceptionError, estimate_scene
+from .pipeline import PerceptionError, PerceptionParams, estimate_scene
 from .types import ObjectEstimate, SceneEstimate
 
 __all__ = ["Perceive", "TargetFound", "register"]
@@ -26,13 +26,16 @@ class Perceive(Node):
     """Captures a frame from the backend's `camera` and writes the estimated `scene` (paper A, Sec. III).
 
     Runs :func:`~clutterbt.skills.perception.pipeline.estimate_scene` with `method` (``proposed``
-    or ``no_occlusion_aware``) in one tick (capture is immediate). FAILURE, with the reason as
+    or ``no_occlusion_aware``) and `colour_prior` in one tick (capture is immediate). FAILURE, with the reason as
     feedback, for an unknown camera or a frame perception cannot use.
     """
 
     INPUT_PORTS = {
         "camera": PortInformation(str, required=False, default_value="head", description="name of the backend camera"),
         "method": PortInformation(str, required=False, default_value="proposed", description="proposed | no_occlusion_aware"),
+        "colour_prior": PortInformation(
+            bool, required=False, default_value=True, description="identify among the models made in the object's colour (false: all, as the paper)"
+        ),
     }
     OUTPUT_PORTS = {
         "scene": PortInformation(SceneEstimate, description="objects with P(model), surfaces, container cloud (world, m)"),
@@ -45,7 +48,8 @@ class Perceive(Node):
             return self.fail(f"unknown camera '{name}': the backend has {', '.join(sorted(cameras)) or 'none'}")
         frame = cameras[name].capture()
         try:
-            scene = estimate_scene(frame, method=str(self.get_input("method")))
+            params = PerceptionParams(colour_prior=bool(self.get_input("colour_prior")))
+            scene = estimate_scene(frame, method=str(self.get_input("method")), params=params)
         except PerceptionError as error:
             return self.fail(f"perception failed: {error}")
         self.set_output("scene", scene)

@@ -67,7 +67,7 @@ from .shapes import MIN_AREA_RATIO, MIN_SOLIDITY, fit_surface, plane_frame, proj
 from .surfaces import SurfaceParams, detect_all_surfaces
 from .types import DetectedSurface, ObjectEstimate, SceneEstimate, SurfaceIdentity
 
-__all__ = ["METHODS", "STAGES", "PerceptionError", "PerceptionParams", "default_db", "estimate_scene", "visible_size_mm"]
+__all__ = ["METHODS", "STAGES", "PerceptionError", "PerceptionParams", "default_db", "estimate_scene", "identification_db", "visible_size_mm"]
 
 METHODS: tuple[str, ...] = ("proposed", "no_occlusion_aware")
 """The identification methods of Sec. III-D."""
@@ -110,6 +110,9 @@ class PerceptionParams:
         angle_tol_deg: tolerance on that angle for normal noise, deg: 10.
         convex_tol_mm: how far a joined surface may lie in front of the other's plane, mm: 5.
         fold_virtual: fold virtual object models into the real objects they stand for: True.
+        colour_prior: identify an object among the models that come in its colour (the database's
+            ``colours`` lists; :meth:`~clutterbt.backends.objectdb.ObjectDatabase.in_colour`): True.
+            False counts over every model, as paper A's one-colour scenes did (Table I's setting).
     """
 
     mask_margin_m: float = 0.005
@@ -136,6 +139,12 @@ class PerceptionParams:
     angle_tol_deg: float = DEFAULT_ANGLE_TOL_DEG
     convex_tol_mm: float = DEFAULT_CONVEX_TOL_MM
     fold_virtual: bool = True
+    colour_prior: bool = True
+
+
+def identification_db(database: ObjectDatabase, colour: str, params: PerceptionParams) -> ObjectDatabase:
+    """The database Eq. 4-5 count over for an object of ``colour``: its colour's models with the colour prior, else all."""
+    return database.in_colour(colour) if params.colour_prior else database
 
 
 @functools.lru_cache(maxsize=1)
@@ -316,7 +325,8 @@ def estimate_scene(
             convex_tol_mm=params.convex_tol_mm,
         )
         for group in groups:
-            probabilities = object_probabilities([g.probabilities for g in group], database, fold=params.fold_virtual)
+            models = identification_db(database, group[0].surface.colour, params)
+            probabilities = object_probabilities([g.probabilities for g in group], models, fold=params.fold_virtual)
             if not probabilities:
                 continue
             pose, extent = object_pose_extent(group)

@@ -410,9 +410,9 @@ class PlanningScene:
         with _native_stdout_silenced():
             client = int(p.connect(p.DIRECT))
         try:
-            # Contacts are kept only when penetrating (see the module docstring): a small breaking
-            # threshold keeps the broadphase's inflated AABBs tight, so fewer pairs reach the narrowphase.
-            p.setPhysicsEngineParameter(contactBreakingThreshold=0.001, physicsClientId=client)
+            # No contactBreakingThreshold here, although a small one would keep the broadphase's
+            # AABBs tight: Bullet keeps it in a process-wide global (gContactBreakingThreshold), so
+            # setting it for this client changed the simulation's contacts in the same process.
             base_pos = model.base_pose[:3, 3]
             robot = int(
                 p.loadURDF(

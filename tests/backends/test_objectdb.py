@@ -478,3 +478,15 @@ def test_pybullet_concave_mesh_with_indices_works_as_a_static_body(db: ObjectDat
         p.stepSimulation(physicsClientId=client)
     z = p.getBasePositionAndOrientation(ball, physicsClientId=client)[0][2]
     assert z == pytest.approx(0.05 + 0.005, abs=2e-3)  # on top of the cube
+
+
+def test_in_colour_keeps_the_models_made_in_that_colour_and_every_surface(db: ObjectDatabase) -> None:
+    red = db.in_colour("red")
+    assert sorted(red.objects) == [1, 2, 4, 5, 7, 9]  # cube, bar, plank, roof, drum and the drum seen as planes
+    assert dict(red.surfaces) == dict(db.surfaces)
+    assert red is db.in_colour("red")  # one object per colour: perception's tables are memoised per database
+    # Eq. 4's P(O_m, S_m) counted over the red models: no red wedge, so the 60x30 triangle is the roof's
+    p_os = objectdb.surface_object_probability(red)
+    assert p_os[(5, 6)] == 1.0
+    with pytest.raises(KeyError, match="unknown colour 'pink'"):
+        db.in_colour("pink")

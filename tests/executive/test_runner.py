@@ -69,6 +69,24 @@ class Boom(Node, register=False):
         return Status.RUNNING
 
 
+class Holder(Node, register=False):
+    """Holds a resource from setup until shutdown; `fail_shutdown` makes its shutdown raise."""
+
+    INPUT_PORTS = {
+        "fail_shutdown": PortInformation(bool, required=False, default_value=False, description="raise in shutdown()"),
+    }
+    OUTPUT_PORTS = {}
+    released: list[str] = []
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+    def shutdown(self) -> None:
+        if self.get_input("fail_shutdown"):
+            raise OSError("the driver is gone")
+        Holder.released.append(self.name)
+
+
 class Needy(Node, register=False):
     """Asks the run's backend for a gripper (raises SetupError when the run has none)."""
 
@@ -91,6 +109,7 @@ def registry() -> NodeRegistry:
     r.register(Action)
     r.register(Boom)
     r.register(Needy)
+    r.register(Holder)
     return r
 
 
@@ -592,3 +611,28 @@ def test_a_deep_value_with_large_arrays_is_cut_without_printing_them_whole() -> 
     assert "Surface(points=array([[  0.,   1.,   2.]," in text
     assert "[897., 898., 899.]]" in text  # summarised: numpy's "..." for the middle rows, the last rows shown
     assert np.get_printoptions()["threshold"] == 1000  # numpy's options are left as they were
+
+
+# -- shutdown -----------------------------------------------------------------------------------
+
+HOLDERS = """
+    tree: holders
+    root:
+      sequence:
+        name: Main
+        memory: true
+        children:
+          - Holder: {name: First, fail_shutdown: true}
+          - Holder: {name: Second}
+"""
+
+
+def test_every_node_is_shut_down_when_the_run_ends_and_a_failing_shutdown_is_a_warning(make_runner: MakeRunner) -> None:
+    Holder.released.clear()
+    result = make_runner(HOLDERS).run()
+    assert result.outcome == "SUCCESS"
+    assert Holder.released == ["Second"]  # the first one's failure did not keep the second from releasing
+    warnings = [e for e in events_of(result) if e["event"] == "warning"]
+    assert [w["node"] for w in warnings] == ["/Main/First"]
+    assert "the driver is gone" in warnings[0]["message"]
+    assert events_of(result)[-1]["event"] == "end"

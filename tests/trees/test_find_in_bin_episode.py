@@ -103,3 +103,23 @@ def test_the_simple_baseline_runs_and_ends_holding_the_target() -> None:
         backend.close()
     assert result.outcome == "SUCCESS", result.reason
     assert model == 1
+
+
+@pytest.mark.parametrize(("tree", "limits"), [("find_in_bin", {"max_sweeps": 0, "max_lifts": 0}), ("find_in_bin_simple", {"max_lifts": 0})])
+def test_with_nothing_left_to_do_the_search_ends_at_once_saying_so(tmp_path: Path, tree: str, limits: dict[str, int]) -> None:
+    """Perceiving again would see the same bin: one perception, no motion, FAILURE "gave up"."""
+    from clutterbt.backends.sim.factory import create
+
+    backend: Any = create({"world": "bin", "seed": 2})
+    try:
+        result, _ = run_tree(
+            load_tree(tree, params={"target": {"model": 1}, **limits}),
+            backend=backend,
+            settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False),
+        )
+    finally:
+        backend.close()
+    assert result.outcome == "FAILURE"
+    assert "gave up" in result.reason
+    assert result.actions.get("Perceive") == 1
+    assert "ExecuteTrajectory" not in result.actions

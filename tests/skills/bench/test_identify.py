@@ -92,7 +92,7 @@ def test_score_scene_and_figures() -> None:
     good = SceneEstimate((estimate(0, block(range(0, 5), range(0, 10)), {1: 0.9, 2: 0.1}),), np.zeros((0, 3)), 0.0)
     bad = SceneEstimate((estimate(0, block(range(0, 5), range(0, 10)), {2: 0.6, 3: 0.3, 1: 0.1}),), np.zeros((0, 3)), 0.0, "no_occlusion_aware")
     blocks = [(5, 1, 0.5), (6, 2, 0.97), (7, 3, 0.9)]  # occluded, un-occluded (undetected), not counted
-    cases = score_scene(0, {"proposed": good, "no_occlusion_aware": bad}, seg, blocks)
+    cases = score_scene(0, {"proposed": good, "no_occlusion_aware": bad, "proposed_colour": good}, seg, blocks)
     assert [(c.model, c.kind) for c in cases] == [(1, "occluded"), (2, "unoccluded")]
     result = tally(1, cases + cases)  # the quota keeps one of each
     assert result.count(1, "occluded") == 1

@@ -44,8 +44,12 @@ POSES: dict[str, list[tuple[tuple[float, float, float], float]]] = {
     "square_bar": [((0.0, 0.0, 0.4), 0.017), ((0.0, 0.6, 0.3), 0.03)],
 }
 AMBIGUOUS = {
-    ("wedge", 1): "only its bottom is seen, measured ~57x29 mm: #3 (60x30, shared by 4 models) and #13 "
-    "match as well as a wedge face, and Eq. 4 then ranks the plank first",
+    **{
+        ("wedge", i): "only its bottom is seen, measured ~57-60 x 29 mm: #3 (60x30: the plank's face twice, the wedge's "
+        "bottom once) and #4 (the plank's edge) match as well as #9 (the wedge's slope), and among the purple models "
+        "(wedge, plank, drum) Eq. 4 then ranks the plank first"
+        for i in range(2)
+    },
     **{
         ("square_bar", i): "its 60x30 side also matches the plank's 60x20 edge and the wedge's 67x30 slope within "
         "Eq. 2's 10 mm, and P(O|S) then favours the wedge/plank; its 30x30 end matches #2, #5, #14 alike"

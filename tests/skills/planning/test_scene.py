@@ -278,3 +278,24 @@ def test_wrong_joint_count_is_refused(scene: PlanningScene) -> None:
         scene.is_valid("right", np.zeros(5))
     with pytest.raises(KeyError):
         scene.set_joint_positions({"NOPE": 0.0})
+
+
+PROCESS_WIDE = ("contactBreakingThreshold",)
+"""Engine parameters pybullet keeps in Bullet globals, shared by every client of the process."""
+
+
+def test_a_planning_scene_sets_no_process_wide_engine_parameter(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Setting one would change the simulation running beside it in the same process (it did: episodes depended on test order)."""
+    import pybullet as p
+
+    calls: list[dict[str, object]] = []
+    original = p.setPhysicsEngineParameter
+
+    def spy(**kwargs: object) -> None:
+        calls.append(kwargs)
+        original(**kwargs)
+
+    monkeypatch.setattr(p, "setPhysicsEngineParameter", spy)
+    with PlanningScene.create(HIRO, "bin"):
+        pass
+    assert not [c for c in calls if any(k in c for k in PROCESS_WIDE)]
