@@ -61,6 +61,9 @@ __all__ = [
     "verify_held",
 ]
 
+TOOL_LIP_M = 0.003
+"""Points up to this far behind the nozzle tip's plane still count as the held object, m."""
+
 DEFAULT_RADIUS_M = 0.07
 """Radius of the ball around the expected object centre, m. The largest block's half-diagonal is
 ~37 mm (the 60 x 30 x 30 bar; the 67 mm wedge slope is ~38 mm from its centre), so 70 mm leaves
@@ -142,11 +145,17 @@ def held_mask(
     radius_m: float = DEFAULT_RADIUS_M,
     *,
     exclude_below_z: float | None = None,
+    tool_pose: ArrayLike | None = None,
+    axis_tool: ArrayLike = (0.0, 0.0, 1.0),
+    lip_m: float = TOOL_LIP_M,
 ) -> NDArray[np.bool_]:
     """The (H, W) bool mask of valid-depth pixels whose world points lie within ``radius_m`` of ``object_centre``.
 
-    Replaces the bin pipeline's container mask. The robot's links inside the ball are kept here:
-    they are grey / unsaturated, so :func:`.colour.colour_clusters` drops them.
+    Replaces the bin pipeline's container mask. With ``tool_pose``, points on the tool's side of the
+    nozzle tip's plane are left out: the held object hangs entirely beyond the tip, along the
+    nozzle axis, and the nozzle itself may be any colour (the simulated HIRO's is blue, as
+    saturated as a blue block, and it out-voted a small red roof once). Other robot links inside
+    the ball are grey / unsaturated, so :func:`.colour.colour_clusters` drops them.
 
     Args:
         frame: the capture (depth in m, NaN where invalid).
@@ -155,6 +164,10 @@ def held_mask(
         radius_m: the ball's radius, m (> 0).
         exclude_below_z: when given, points at or below this world height (m) are left out too —
             e.g. the bin's rim, when the object is presented just above the clutter.
+        tool_pose: (4, 4) ``T_world_tool`` of the nozzle tip, or None (keep the tool's side).
+        axis_tool: (3,) the direction from the tip into the held object, in the tool frame.
+        lip_m: how far behind the tip plane points still count as the object, m (the seal's
+            compliant lip and depth noise).
 
     Returns:
         (H, W) bool; all False when no depth is valid.
@@ -174,6 +187,11 @@ def held_mask(
     keep = np.sum((points - centre[None, :]) ** 2, axis=1) <= radius_m * radius_m
     if exclude_below_z is not None:
         keep &= points[:, 2] > exclude_below_z
+    if tool_pose is not None:
+        tool = np.asarray(tool_pose, dtype=np.float64)
+        axis = tool[:3, :3] @ np.asarray(axis_tool, dtype=np.float64)
+        axis = axis / np.linalg.norm(axis)
+        keep &= (points - tool[None, :3, 3]) @ axis > -lip_m
     out[valid] = keep
     return out
 
@@ -186,6 +204,7 @@ def identify_held(
     params: PerceptionParams = DEFAULT_PARAMS,
     radius_m: float = DEFAULT_RADIUS_M,
     exclude_below_z: float | None = None,
+    tool_pose: ArrayLike | None = None,
 ) -> HeldView:
     """Identify the object held on the nozzle from one frame in which it is presented to the camera.
 
@@ -204,6 +223,8 @@ def identify_held(
             object-clustering ones are unused.
         radius_m: the held mask's radius, m.
         exclude_below_z: passed to :func:`held_mask`.
+        tool_pose: (4, 4) ``T_world_tool`` of the nozzle tip, passed to :func:`held_mask` (the
+            tool's side of the tip is not the object); None keeps it.
 
     Returns:
         The :class:`HeldView`; one with no colour, no surfaces and empty probabilities when
@@ -215,7 +236,7 @@ def identify_held(
     """
     database = db if db is not None else default_db()
     try:
-        mask = held_mask(frame, object_centre, radius_m, exclude_below_z=exclude_below_z)
+        mask = held_mask(frame, object_centre, radius_m, exclude_below_z=exclude_below_z, tool_pose=tool_pose)
     except ValueError as error:
         raise PerceptionError(f"held mask on the frame from camera '{frame.camera}': {error}") from error
     empty = HeldView(colour=None)

@@ -501,8 +501,8 @@ class VerifyHeld(_Planner):
             if suction is not None and suction.pressure_kpa() >= SEALED_BELOW_KPA:
                 return self.fail(f"lost the object on the way to the camera (nozzle at {suction.pressure_kpa():.0f} kPa)")
             frame = self.backend.cameras[str(self.get_input("camera"))].capture()
-            centre = held_object_centre(arms[arm].tool_pose(), self._offset)
-            view = identify_held(frame, centre)
+            tool_pose = arms[arm].tool_pose()
+            view = identify_held(frame, held_object_centre(tool_pose, self._offset), tool_pose=tool_pose)
             self._views.append(view)
             if self.records_artifacts:
                 self._record_view(frame, view)

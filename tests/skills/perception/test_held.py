@@ -19,6 +19,7 @@ import pytest
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
 from clutterbt.backends.workspace import BIN
+from clutterbt.skills.perception.colour import valid_world_points
 from clutterbt.skills.perception.held import (
     HeldView,
     held_mask,
@@ -235,3 +236,26 @@ def test_verify_combines_views_as_a_normalised_product() -> None:
     assert not disjoint.verified
     assert disjoint.reason == "no model explains every view"
     assert disjoint.combined == {}
+
+
+def test_held_mask_leaves_out_the_tools_side_of_the_nozzle_tip(stage: Stage) -> None:
+    """With the tip at the cube's centre and the nozzle axis along world z, only the cube's upper half is the object.
+
+    Last in the module: the stage's camera noise advances with every capture, and the tests above
+    were written against the frames they get in this order.
+    """
+    centre, frames = _present(stage, "cube")
+    frame = frames[0]
+    whole = held_mask(frame, centre, 0.07)
+    tip = np.eye(4)
+    tip[:3, 3] = centre  # tool z = world z: the object would hang above the tip
+    half = held_mask(frame, centre, 0.07, tool_pose=tip, lip_m=0.0)
+    points, valid = valid_world_points(frame)
+    z = np.full(frame.depth.shape, np.nan)
+    z[valid] = points[:, 2]
+    assert 0 < half.sum() < whole.sum()
+    assert np.all(z[half] > centre[2])
+    assert np.all(z[whole & ~half] <= centre[2])
+    flipped = tip.copy()
+    flipped[:3, :3] = np.diag([1.0, -1.0, -1.0])  # the object hangs below the tip: the other part
+    assert np.array_equal(held_mask(frame, centre, 0.07, tool_pose=flipped, lip_m=0.0), whole & ~half)
