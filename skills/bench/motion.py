@@ -93,6 +93,8 @@ class MotionStats:
         ompl_waypoints_raw, ompl_waypoints: waypoints of the raw and the simplified paths.
         sweep_ms: criterion -> wall ms of each timed call.
         suction_ms: wall ms of each plan_suction call; suction_ok: whether it returned a plan.
+        suction_ok_aligned: the same objects planned with the normal-aligned approach only
+            (``SuctionParams(tilt_deg=())``, the paper's), side by side.
         timing_ms: the timing benchmark's median.
     """
 
@@ -114,6 +116,7 @@ class MotionStats:
     sweep_ms: dict[int, list[float]] = field(default_factory=lambda: {1: [], 2: []})
     suction_ms: list[float] = field(default_factory=list)
     suction_ok: list[bool] = field(default_factory=list)
+    suction_ok_aligned: list[bool] = field(default_factory=list)
     timing_ms: float = math.nan
 
     @property
@@ -276,15 +279,17 @@ def time_sweeps(stats: MotionStats, estimate: SceneEstimate, repeats: int = SWEE
 def time_suction(stats: MotionStats, scene: PlanningScene, model: RobotModel, estimate: SceneEstimate, max_objects: int | None) -> None:
     """``plan_suction`` from home for the objects whose top-ranked probability is >= ``SUCTION_MIN_PROBABILITY``."""
     from ..planning.commands import PlanFailure  # noqa: PLC0415
-    from ..planning.suction import plan_suction  # noqa: PLC0415
+    from ..planning.suction import SuctionParams, plan_suction  # noqa: PLC0415
 
     home = np.array([model.home[j] for j in model.arms[ARM].joints], dtype=np.float64)
     confident = [o for o in estimate.objects if o.ranked() and o.ranked()[0][1] >= SUCTION_MIN_PROBABILITY]
+    aligned = SuctionParams(tilt_deg=())
     for obj in confident[:max_objects]:
         began = time.perf_counter()
         result = plan_suction(scene, estimate, obj, home, arm=ARM)
         stats.suction_ms.append((time.perf_counter() - began) * 1e3)
         stats.suction_ok.append(not isinstance(result, PlanFailure))
+        stats.suction_ok_aligned.append(not isinstance(plan_suction(scene, estimate, obj, home, arm=ARM, params=aligned), PlanFailure))
 
 
 def _med(values: Sequence[float], digits: int = 3) -> float | None:
@@ -322,6 +327,7 @@ def summarize(stats: MotionStats, scenes: int) -> dict[str, Any]:
         "sweep_ms": {f"criterion{c}": _med(ms) for c, ms in stats.sweep_ms.items()},
         "suction_plan_ms": _med(stats.suction_ms),
         "suction_success_rate": _rate(sum(stats.suction_ok), len(stats.suction_ok)),
+        "suction_success_rate_aligned": _rate(sum(stats.suction_ok_aligned), len(stats.suction_ok_aligned)),
         "suction_objects": len(stats.suction_ok),
         "scenes": scenes,
         "targets_ms": dict(TARGETS_MS),
@@ -369,6 +375,7 @@ def _table(figures: dict[str, Any]) -> Table:
     table.add_section()
     table.add_row("suction_plan_ms", _fmt(figures["suction_plan_ms"]), "-")
     table.add_row("suction_success_rate", _fmt(figures["suction_success_rate"]), "-")
+    table.add_row("suction_success_rate_aligned", _fmt(figures["suction_success_rate_aligned"]), "-")
     table.add_row("suction_objects", str(figures["suction_objects"]), "-")
     return table
 

@@ -118,9 +118,14 @@ class PlanSuction(_Planner):
         self.set_output("lift", plan.lift.trajectory)
         self.set_output("clear", plan.clear.trajectory)
         self.emit(
-            "suction_plan", object=candidate.id, surface=plan.surface.surface.id, yaw_deg=plan.yaw_deg, contact=plan.contact_pose[:3, 3].tolist()
+            "suction_plan",
+            object=candidate.id,
+            surface=plan.surface.surface.id,
+            yaw_deg=plan.yaw_deg,
+            axis=plan.axis,
+            contact=plan.contact_pose[:3, 3].tolist(),
         )
-        self.feedback_message = f"object {candidate.id}: surface {plan.surface.surface.id}, yaw {plan.yaw_deg:g} deg"
+        self.feedback_message = f"object {candidate.id}: surface {plan.surface.surface.id}, yaw {plan.yaw_deg:g} deg, {plan.axis}"
         return Status.SUCCESS
 
 

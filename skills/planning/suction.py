@@ -14,6 +14,10 @@ checking if a collision-free hand motion is generated."
    nozzle must be clear of the face's edges to seal).
 3. Nozzle pose: the tool frame's +z (out of the nozzle) along the surface's inward normal (-n), its
    x axis the world x projected on the surface, turned by each angle of ``yaw_deg`` about the normal.
+   When no yaw of the aligned pose works, the same yaws with the axis tilted ``tilt_deg`` (10 deg)
+   from the normal towards the robot, then towards the bin's axis (:func:`approach_axes`): beyond
+   the paper, which only aligns. Measured: most failed lifts were an aligned pre-contact pose out
+   of HIRO's reach or in the neighbours' columns, and a cup's lip seals up to ~15 deg off normal.
 4. For each (surface, yaw): IK of the pre-contact pose ``approach_m`` out along the normal (seeded at
    the arm's current joints, then random restarts); a straight descent along -n to ``press_m`` past
    the surface (the cup compresses on contact); a straight lift up (world +z) by ``lift_m``; each
@@ -34,6 +38,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from clutterbt.backends.workspace import BIN
 from clutterbt.skills.perception.types import ObjectEstimate, SceneEstimate, SurfaceIdentity
 from numpy.typing import NDArray
 
@@ -42,7 +47,7 @@ from .kinematics import ArmChain, arm_chain, linear_tool_path, solve_ik
 from .scene import PlanningScene
 from .timing import timed_motion
 
-__all__ = ["SuctionParams", "SuctionPlan", "contact_point", "nozzle_column", "nozzle_pose", "plan_suction", "suction_surfaces"]
+__all__ = ["SuctionParams", "SuctionPlan", "approach_axes", "contact_point", "nozzle_column", "nozzle_pose", "plan_suction", "suction_surfaces"]
 
 FloatArray = NDArray[np.float64]
 
@@ -57,6 +62,10 @@ class SuctionParams:
     Attributes:
         yaw_deg: the fixed set of angles about the surface normal, tried in order, deg (paper: "a
             fixed set of angles"; 8 x 45 deg here).
+        tilt_deg: after every yaw of the normal-aligned approach has failed, the approach axis is
+            tilted by this much from the normal, towards the robot and then towards the bin's axis,
+            and the yaws are tried again, deg: 10 (a suction cup's lip seals up to ~15 deg off the
+            normal; the sim models that limit). Empty: aligned only, as the paper.
         approach_m: pre-contact distance out along the normal, m: 6 cm.
         press_m: how far past the detected surface the descent ends, m: 3 mm (depth noise is ~2 mm;
             the cup must touch to seal).
@@ -76,6 +85,7 @@ class SuctionParams:
     """
 
     yaw_deg: tuple[float, ...] = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
+    tilt_deg: tuple[float, ...] = (10.0,)
     approach_m: float = 0.06
     press_m: float = 0.003
     lift_m: float = 0.04
@@ -99,6 +109,8 @@ class SuctionPlan:
         surface: the surface the nozzle seals on.
         contact_pose: ``world_T_tool`` 4x4 at the end of the descent.
         yaw_deg: the angle about the normal that worked.
+        axis: how the nozzle axis met the surface: ``aligned`` (the inward normal) or ``tilted 10
+            deg towards the robot`` / ``... the bin axis`` (:func:`approach_axes`).
         approach: from the current joints to the pre-contact pose (joint space, collision-free).
         descend: straight along -normal to the contact.
         lift: straight up by ``lift_m``.
@@ -116,6 +128,7 @@ class SuctionPlan:
     lift: ArmMotion
     clear: ArmMotion
     tried: tuple[str, ...] = field(default_factory=tuple)
+    axis: str = "aligned"
 
 
 def suction_surfaces(obj: ObjectEstimate, params: SuctionParams = SuctionParams()) -> list[SurfaceIdentity]:
@@ -168,6 +181,30 @@ def nozzle_pose(point: FloatArray, normal: FloatArray, yaw_rad: float) -> FloatA
     return pose
 
 
+def approach_axes(point: FloatArray, normal: FloatArray, towards: Sequence[FloatArray], tilt_deg: Sequence[float]) -> list[tuple[str, FloatArray]]:
+    """The approach axes to try at ``point`` (3,): the surface ``normal`` (3,), then tilted towards each of ``towards``.
+
+    An axis points out of the surface, from the contact to where the arm comes from. Each tilted
+    axis turns the normal by each angle of ``tilt_deg`` (deg) in the plane of the normal and the
+    direction to a target point (3,) of ``towards`` (the robot's base, a point on the bin's axis),
+    so the arm's side of the nozzle leans towards the target; a target straight along the normal
+    gives no tilted axis. Returns (label, unit axis) pairs, the normal first.
+    """
+    n = np.asarray(normal, dtype=np.float64) / float(np.linalg.norm(normal))
+    axes: list[tuple[str, FloatArray]] = [("aligned", n)]
+    for name, target in zip(("robot", "bin axis"), towards, strict=False):
+        d = np.asarray(target, dtype=np.float64) - np.asarray(point, dtype=np.float64)
+        d -= float(d @ n) * n
+        length = float(np.linalg.norm(d))
+        if length < 1e-6:
+            continue
+        d /= length
+        for tilt in tilt_deg:
+            t = math.radians(tilt)
+            axes.append((f"tilted {tilt:g} deg towards the {name}", math.cos(t) * n + math.sin(t) * d))
+    return axes
+
+
 def _straight(
     scene: PlanningScene, arm: str, chain: ArmChain, q: FloatArray, direction: FloatArray, distance: float, step: float
 ) -> tuple[FloatArray | None, str]:
@@ -205,12 +242,22 @@ def plan_suction(
     if not surfaces:
         return PlanFailure(f"suction: object {obj.id} shows no flat upward surface to seal on")
     own = np.concatenate([s.surface.points for s in obj.surfaces], axis=0)
-    for surface in surfaces:
+    towards = [model.base_pose[:3, 3]] + ([np.array([*BIN.center_xy, BIN.rim_z])] if scene.world == "bin" else [])
+    candidates = [
+        (surface, label, axis)
+        for surface in surfaces
+        for label, axis in approach_axes(contact_point(surface), np.asarray(surface.surface.normal, dtype=np.float64), towards, params.tilt_deg)
+    ]
+    excluded_for: int | None = None
+    for surface, label, normal in candidates:
         point = contact_point(surface)
-        normal = np.asarray(surface.surface.normal, dtype=np.float64)
-        scene.set_obstacles(estimate.cloud, exclude=np.concatenate([own, nozzle_column(estimate.cloud, point, normal, params)]))
+        if excluded_for != surface.surface.id:
+            # the column the nozzle descends through is the aligned one's: a 10 deg tilt stays within its 2 cm radius
+            surface_normal = np.asarray(surface.surface.normal, dtype=np.float64)
+            scene.set_obstacles(estimate.cloud, exclude=np.concatenate([own, nozzle_column(estimate.cloud, point, surface_normal, params)]))
+            excluded_for = surface.surface.id
         for k, yaw in enumerate(params.yaw_deg):
-            tag = f"surface {surface.surface.id} yaw {yaw:g}"
+            tag = f"surface {surface.surface.id} yaw {yaw:g}" + ("" if label == "aligned" else f" {label}")
             contact = nozzle_pose(point - params.press_m * normal, normal, math.radians(yaw))
             pre = contact.copy()
             pre[:3, 3] += (params.approach_m + params.press_m) * normal
@@ -247,5 +294,6 @@ def plan_suction(
                 lift=timed_motion(model, arm, lift, "lift", params.slow_scale),
                 clear=timed_motion(model, arm, clear, "clear", params.slow_scale),
                 tried=tuple(tried),
+                axis=label,
             )
     return PlanFailure(f"suction: no collision-free approach, descent and lift for object {obj.id} ({len(tried)} candidates)", tuple(tried))

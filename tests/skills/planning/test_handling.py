@@ -5,6 +5,7 @@ Planning sees only the estimate of a captured frame; the simulator is the world 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from typing import Any
 
@@ -52,7 +53,8 @@ def test_a_planned_suction_lift_seals_and_a_put_aside_releases_on_the_table(back
             plan = plan_suction(scene, estimate, obj, arm.state().positions)
             if not isinstance(plan, SuctionPlan):
                 continue
-            assert np.allclose(plan.contact_pose[:3, 2], -plan.surface.surface.normal, atol=1e-6)  # the nozzle axis is the inward normal
+            off_normal = math.degrees(math.acos(min(1.0, float(plan.contact_pose[:3, 2] @ -plan.surface.surface.normal))))
+            assert off_normal == pytest.approx(0.0 if plan.axis == "aligned" else 10.0, abs=1e-3)  # the inward normal, or tilted 10 deg
             for motion in (plan.approach, plan.descend):
                 assert _run(backend, arm, motion.trajectory).reason == ""
             backend.suction.set(True)
@@ -96,3 +98,18 @@ def test_the_sweep_tree_sweeps_and_brings_the_plate_home(backend: Any) -> None:
 
 def test_the_lift_tree_validates() -> None:
     assert load_tree("lift_once").resolved is not None
+
+
+def test_approach_axes_are_the_normal_then_tilted_towards_each_target() -> None:
+    from clutterbt.skills.planning.suction import approach_axes
+
+    point = np.array([0.45, 0.0, 0.05])
+    normal = np.array([0.0, 0.0, 1.0])
+    axes = approach_axes(point, normal, [np.array([0.0, 0.0, 0.8]), point + normal], (10.0,))
+    assert [label for label, _ in axes] == ["aligned", "tilted 10 deg towards the robot"]  # a target on the normal gives none
+    aligned, tilted = axes[0][1], axes[1][1]
+    assert np.allclose(aligned, normal)
+    assert np.linalg.norm(tilted) == pytest.approx(1.0)
+    assert math.degrees(math.acos(float(tilted @ normal))) == pytest.approx(10.0)
+    assert tilted[0] < 0.0  # leaning back towards the robot at x = 0
+    assert abs(tilted[1]) < 1e-12
