@@ -202,6 +202,8 @@ class EpisodeRecord:
         sim_s: sim time of the run, s.
         wall_s: wall time of the run, s (scene building and scoring not included).
         stages_s: wall seconds per stage (:data:`STAGES`), summing to ``wall_s``.
+        held: what the suction holds at the end, by the oracle: ``{"model": id, "colour": name}``
+            for a block, None for nothing (tells a wrong verification from a search that gave up).
     """
 
     seed: int
@@ -213,6 +215,7 @@ class EpisodeRecord:
     sim_s: float
     wall_s: float
     stages_s: dict[str, float] = field(default_factory=dict)
+    held: dict[str, Any] | None = None
 
     @property
     def success(self) -> bool:
@@ -450,6 +453,9 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 sim_s=float(backend.now() - start_sim),
                 wall_s=float(sum(stages.values())),
                 stages_s={str(s): float(v) for s, v in stages.items()},
+                held={"model": int(held_object.model), "colour": held_object.colour}
+                if held_object is not None and held_object.kind == "block"
+                else None,
             )
     finally:
         backend.close()

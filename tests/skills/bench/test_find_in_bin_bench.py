@@ -74,7 +74,7 @@ def test_aggregate_means_over_successes_and_shares_over_wall() -> None:
     assert figures["realtime_factor"] == 2.0
     assert figures["stages"] == {"perception": 0.5, "planning": 0.25, "physics": 0.25, "executive": 0.0}
     assert [e["seed"] for e in figures["episodes"]] == [0, 1, 2]
-    assert set(figures["episodes"][0]) == {"seed", "target", "outcome", "reason", "sweeps", "lifts", "sim_s", "wall_s"}
+    assert set(figures["episodes"][0]) == {"seed", "target", "outcome", "reason", "sweeps", "lifts", "sim_s", "wall_s", "held"}
 
 
 def test_aggregate_of_no_success_has_no_means() -> None:
