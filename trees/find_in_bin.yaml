@@ -55,8 +55,15 @@ root:
                             - Check: {name: SweepsLeft, value: "{sweeps}", op: "<", expected: $max_sweeps}
                             - Increment: {name: CountSweep, value: "{sweeps}", result: "{sweeps}"}
                             - subtree: {file: sweep, name: SweepOnce, ports: {scene: "{scene}", criterion: $criterion}}
-                      # Nothing left to do: perceiving again would see the same bin, so the cycle ends the search.
-                      - Set: {name: NothingLeft, value: true, output: "{gave_up}"}
+                      # No sweep left, and no lift either (or no target to lift): perceiving again would
+                      # see the same bin, so the cycle ends the search. A sweep that could not be planned
+                      # while sweeps are left fails the cycle instead, and the search perceives again.
+                      - sequence:
+                          name: NothingLeft
+                          memory: true
+                          children:
+                            - Check: {name: NoSweepsLeft, value: "{sweeps}", op: ">=", expected: $max_sweeps}
+                            - Set: {name: GiveUp, value: true, output: "{gave_up}"}
                 - selector:
                     name: CycleEnd
                     memory: true

@@ -123,3 +123,23 @@ def test_with_nothing_left_to_do_the_search_ends_at_once_saying_so(tmp_path: Pat
     assert "gave up" in result.reason
     assert result.actions.get("Perceive") == 1
     assert "ExecuteTrajectory" not in result.actions
+
+
+def test_a_sweep_that_cannot_be_planned_while_sweeps_are_left_means_perceiving_again(tmp_path: Path) -> None:
+    """PlanSweep mocked to fail, no lifts allowed, two sweeps: the first failure means perceiving again, the second uses the last sweep up."""
+    from clutterbt.backends.sim.factory import create
+
+    backend: Any = create({"world": "bin", "seed": 2})
+    try:
+        result, _ = run_tree(
+            load_tree("find_in_bin", params={"target": {"model": 1}, "max_lifts": 0, "max_sweeps": 2}),
+            backend=backend,
+            mocks=[mock("**/PlanSweep", "FAILURE")],
+            settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False),
+        )
+    finally:
+        backend.close()
+    assert result.outcome == "FAILURE"
+    assert "gave up" in result.reason
+    assert result.actions.get("Perceive") == 2
+    assert result.actions.get("mock of PlanSweep") == 2
