@@ -70,6 +70,7 @@ from . import scenes
 from .arm import SimArm
 from .camera import SimCamera
 from .depth_noise import DepthNoiseModel
+from .freeze import Freezer
 from .gripper import SimGripper
 from .render import Renderer
 from .robot import BASE_LINK, DeviceLog, SimClock, SimRobot
@@ -147,6 +148,8 @@ class SimOptions:
         physics_hz: physics steps per second.
         early_sleep: put the scene's objects to sleep once nothing has moved for 0.5 s
             (:mod:`~clutterbt.backends.sim.settle`), instead of only after Bullet's 2 s at rest.
+        freeze_far: make scene objects at rest farther than 6 cm from everything that moves static
+            until something comes near (:mod:`~clutterbt.backends.sim.freeze`); off by default.
     """
 
     world: World = "bin"
@@ -159,6 +162,7 @@ class SimOptions:
     interfering: int | None = None
     physics_hz: float = PHYSICS_HZ
     early_sleep: bool = True
+    freeze_far: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         """The options that are set, JSON-able."""
@@ -189,6 +193,7 @@ class SimBackend:
         gripper: SimGripper | None,
         cameras: Mapping[str, Camera],
         settler: Settler | None = None,
+        freezer: Freezer | None = None,
     ) -> None:
         self.options = options
         self.client_id = client_id
@@ -203,6 +208,7 @@ class SimBackend:
         self._gripper = gripper
         self._cameras = MappingProxyType(dict(cameras))
         self._settler = settler
+        self._freezer = freezer
         self._asked = 0.0
         self._closed = False
 
@@ -275,18 +281,19 @@ class SimBackend:
                     rgb_intrinsics=KINECT_V2_COLOUR_QHD,
                 )
             settler = None
+
+            def held() -> tuple[int, ...]:
+                body = suction.attached_body() if suction is not None else gripper.held_body() if gripper is not None else None
+                return () if body is None else (body,)
+
             if options.early_sleep:
-
-                def held() -> tuple[int, ...]:
-                    body = suction.attached_body() if suction is not None else gripper.held_body() if gripper is not None else None
-                    return () if body is None else (body,)
-
                 settler = Settler(client, [obj.body_id for obj in scene.objects], dt, exclude=held)
+            freezer = Freezer(client, [obj.body_id for obj in scene.objects], robot.body_id, dt, exclude=held) if options.freeze_far else None
         except BaseException:
             if p.isConnected(physicsClientId=client):
                 p.disconnect(physicsClientId=client)
             raise
-        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler)
+        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer)
 
     # -- RobotBackend ------------------------------------------------------------------------------
 
@@ -341,7 +348,7 @@ class SimBackend:
         self._asked += dt
         steps = round(self._asked / self._clock.dt) - self._clock.steps
         client = self.client_id
-        arms, suction, gripper, settler = self._arm_list, self._suction, self._gripper, self._settler
+        arms, suction, gripper, settler, freezer = self._arm_list, self._suction, self._gripper, self._settler, self._freezer
         for _ in range(steps):
             for arm in arms:
                 arm.pre_step()
@@ -355,6 +362,8 @@ class SimBackend:
                 gripper.post_step()
             if settler is not None:
                 settler.post_step()
+            if freezer is not None:
+                freezer.post_step()
         self._refresh_busy()
 
     def attach_event_sink(self, sink: EventSink) -> None:

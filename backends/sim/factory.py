@@ -17,6 +17,7 @@ obstacles       integer 0..20           table world: obstacles on the table; def
 interfering     integer 0..obstacles    table world: obstacles in the way of the grasp; default: the scene's
 physics_hz      number 60..2000         physics steps per second; default 240
 early_sleep     boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
+freeze_far      boolean                 objects at rest 6 cm from all that moves are static (``backends.sim.freeze``); default false
 ==============  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
@@ -33,7 +34,19 @@ from .backend import PHYSICS_HZ, RendererChoice, SimBackend, SimOptions, World
 
 __all__ = ["OPTIONS", "TARGETS", "create", "parse_options"]
 
-OPTIONS: tuple[str, ...] = ("world", "seed", "gui", "renderer", "n_blocks", "target", "obstacles", "interfering", "physics_hz", "early_sleep")
+OPTIONS: tuple[str, ...] = (
+    "world",
+    "seed",
+    "gui",
+    "renderer",
+    "n_blocks",
+    "target",
+    "obstacles",
+    "interfering",
+    "physics_hz",
+    "early_sleep",
+    "freeze_far",
+)
 """Every option the sim backend accepts."""
 
 TARGETS: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
@@ -69,6 +82,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     interfering = _integer(options, "interfering", None, 0, 20)
     physics_hz = _number(options, "physics_hz", PHYSICS_HZ, 60.0, 2000.0)
     early_sleep = _boolean(options, "early_sleep", True)
+    freeze_far = _boolean(options, "freeze_far", False)
     for name, value, own in (
         ("n_blocks", n_blocks, "bin"),
         ("target", target, "table"),
@@ -94,6 +108,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         interfering=interfering,
         physics_hz=physics_hz,
         early_sleep=early_sleep,
+        freeze_far=freeze_far,
     )
 
 
