@@ -387,12 +387,14 @@ class EpisodeTask:
         seed: the scene's seed (it also seeds the target's choice).
         max_sim_s: the run's sim-time budget, s; None: the tree's ``run.max_duration``.
         keep_dir: when set, the run folder (events, summary, report.html) goes here.
+        sim_options: more options of the sim backend (``--sim-opt``), as (name, value) pairs.
     """
 
     config: Config
     seed: int
     max_sim_s: float | None = None
     keep_dir: str | None = None
+    sim_options: tuple[tuple[str, str], ...] = ()
 
 
 def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
@@ -405,7 +407,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
     from clutterbt.executive.runner import DEFAULT_TICK_PERIOD, Runner, RunSettings  # noqa: PLC0415
 
     config = task.config
-    backend = create({"world": "bin", "seed": task.seed})
+    backend = create({**dict(task.sim_options), "world": "bin", "seed": task.seed})
     try:
         with SimOracle(backend) as oracle:
             blocks = [(o.body_id, int(o.model), o.colour) for o in oracle.objects if o.kind == "block"]
@@ -472,6 +474,7 @@ def collect(
     max_sim_s: float | None = None,
     keep_dir: str | None = None,
     episode: Callable[[EpisodeTask], EpisodeRecord | None] = run_episode,
+    sim_options: tuple[tuple[str, str], ...] = (),
 ) -> tuple[dict[str, list[EpisodeRecord]], list[int], list[int]]:
     """Run every policy on the first ``episodes`` usable seeds from ``seed``; (records by policy, seeds used, seeds skipped).
 
@@ -497,7 +500,7 @@ def collect(
                 wanted = min(episodes - len(used), seed + budget - next_seed)
                 seeds = list(range(next_seed, next_seed + wanted))
                 next_seed += wanted
-                tasks = [EpisodeTask(c, s, max_sim_s, keep_dir) for s in seeds for c in configs]
+                tasks = [EpisodeTask(c, s, max_sim_s, keep_dir, sim_options) for s in seeds for c in configs]
                 for task, record in _run_tasks(tasks, pool, episode):
                     by_seed.setdefault(task.seed, {})[task.config.name] = record
                     if record is not None:
@@ -598,6 +601,13 @@ class FindInBinBench:
         )
         parser.add_argument("--keep-runs", type=Path, default=None, metavar="DIR", help="keep each episode's run folder (report.html) under DIR")
         parser.add_argument("--max-sim-s", type=float, default=None, help="sim-time budget per episode, s (default: the tree's, 1800)")
+        parser.add_argument(
+            "--sim-opt",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="an option of the sim backend for every episode, e.g. freeze_far=true (repeatable; world and seed are the benchmark's)",
+        )
 
     def run(self, args: argparse.Namespace) -> BenchResult:
         if not 0.0 <= args.threshold <= 1.0:
@@ -609,8 +619,9 @@ class FindInBinBench:
         workers = max(1, args.workers if args.workers is not None else _cpus())
         configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target)
         keep = str(args.keep_runs) if args.keep_runs is not None else None
+        sim_options = _sim_options(args.sim_opt)
         start = time.perf_counter()
-        records, used, skipped = collect(configs, args.seed, args.episodes, workers, args.max_sim_s, keep)
+        records, used, skipped = collect(configs, args.seed, args.episodes, workers, args.max_sim_s, keep, sim_options=sim_options)
         elapsed = time.perf_counter() - start
         policies = {c.name: {**aggregate(records[c.name]), "config": _config_json(c)} for c in configs}
         figures: dict[str, Any] = {
@@ -619,6 +630,7 @@ class FindInBinBench:
             "seeds_used": used,
             "seeds_skipped": skipped,
             "max_sim_s": args.max_sim_s,
+            "sim_options": dict(sim_options),
             "workers": workers,
             "policies": policies,
             "paper": {c.name: asdict(PAPER[c.paper]) for c in configs if c.paper is not None},
@@ -640,6 +652,27 @@ class FindInBinBench:
         if len(used) < args.episodes:
             notes.append(f"only {len(used)} of {args.episodes} episodes: the seed budget ran out (too few scenes with a hidden block)")
         return BenchResult(figures, _table(configs, policies, title), notes)
+
+
+def _sim_options(items: Sequence[str]) -> tuple[tuple[str, str], ...]:
+    """``--sim-opt KEY=VALUE`` items, checked by the sim backend's own option parser (a bad one is a usage error)."""
+    if not items:
+        return ()
+    from clutterbt.backends.sim.factory import parse_options  # noqa: PLC0415 - loads pybullet: only when options are given
+
+    pairs: list[tuple[str, str]] = []
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--sim-opt {item!r}: expected KEY=VALUE")
+        if key.strip() in ("world", "seed"):
+            raise UsageError(f"--sim-opt {key.strip()}: the benchmark sets it (use --seed)")
+        pairs.append((key.strip(), value.strip()))
+    try:
+        parse_options(dict(pairs))
+    except ValueError as error:
+        raise UsageError(f"--sim-opt: {error}") from error
+    return tuple(pairs)
 
 
 def _config_json(config: Config) -> dict[str, Any]:

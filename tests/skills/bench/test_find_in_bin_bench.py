@@ -205,3 +205,17 @@ def test_smoke_run_records_the_episode(tmp_path: Path) -> None:
     assert episode["sim_s"] == pytest.approx(2.0, abs=0.1)
     assert set(episode["target"]) == {"model", "colour"}
     assert (tmp_path / "proposed-seed0" / "report.html").is_file()
+
+
+def test_sim_options_are_checked_by_the_sim_backend() -> None:
+    from clutterbt.executive.errors import UsageError
+    from clutterbt.skills.bench.find_in_bin import _sim_options
+
+    assert _sim_options([]) == ()
+    assert _sim_options(["freeze_far=true", " early_sleep = no "]) == (("freeze_far", "true"), ("early_sleep", "no"))
+    with pytest.raises(UsageError, match="expected KEY=VALUE"):
+        _sim_options(["freeze_far"])
+    with pytest.raises(UsageError, match="the benchmark sets it"):
+        _sim_options(["seed=3"])
+    with pytest.raises(UsageError, match="unknown option warp"):
+        _sim_options(["warp=9"])
