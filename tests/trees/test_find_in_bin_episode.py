@@ -6,7 +6,8 @@ names it, and the tree ends SUCCESS. The oracle (not the robot) checks what the 
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -14,8 +15,8 @@ import py_trees
 import pytest
 from clutterbt.executive.load import load_tree
 from clutterbt.executive.runlog import read_events
-from clutterbt.executive.runner import RunSettings
-from clutterbt.executive.testing import mock, run_tree
+from clutterbt.executive.runner import RunResult, RunSettings
+from clutterbt.executive.testing import MockRule, mock, run_tree
 
 
 @pytest.fixture(autouse=True)
@@ -25,18 +26,33 @@ def _clear_blackboard() -> Iterator[None]:
     py_trees.blackboard.Blackboard.clear()
 
 
-def test_a_short_episode_ends_success_holding_the_target() -> None:
+@dataclass(frozen=True)
+class Episode:
+    """How a run on the simulated bin ended: the runner's result and the model the nozzle holds (None: nothing)."""
+
+    result: RunResult
+    held_model: int | None
+
+
+def _episode(tree: str, params: dict[str, Any], out_dir: Path | None = None, *, seed: int = 2, mocks: Sequence[MockRule] = ()) -> Episode:
+    """Run ``tree`` with ``params`` on the bin world of ``seed`` (run folder in ``out_dir`` when given), then close the backend."""
     from clutterbt.backends.sim.factory import create
 
-    backend: Any = create({"world": "bin", "seed": 2})
+    backend: Any = create({"world": "bin", "seed": seed})
     try:
-        result, _ = run_tree(load_tree("find_in_bin", params={"target": {"model": 1}}), backend=backend)
+        settings = RunSettings(tick_period=0.05, max_duration=600, out_dir=out_dir, render=False) if out_dir is not None else None
+        result, _ = run_tree(load_tree(tree, params=params), backend=backend, mocks=list(mocks), settings=settings)
         held = backend.suction_attached()
-        model = next((o.model for o in backend.scene.objects if o.body_id == held), None)
+        model = next((int(o.model) for o in backend.scene.objects if o.body_id == held), None)
     finally:
         backend.close()
-    assert result.outcome == "SUCCESS", result.reason
-    assert model == 1  # the nozzle holds a cube
+    return Episode(result, model)
+
+
+def test_a_short_episode_ends_success_holding_the_target() -> None:
+    episode = _episode("find_in_bin", {"target": {"model": 1}})
+    assert episode.result.outcome == "SUCCESS", episode.result.reason
+    assert episode.held_model == 1  # the nozzle holds a cube
 
 
 def test_a_wrong_object_lifted_is_put_aside_and_the_search_goes_on(tmp_path: Path) -> None:
@@ -44,20 +60,8 @@ def test_a_wrong_object_lifted_is_put_aside_and_the_search_goes_on(tmp_path: Pat
 
     The mock keeps the test about the tree's recovery, whatever perception makes of the view.
     """
-    from clutterbt.backends.sim.factory import create
-
-    backend: Any = create({"world": "bin", "seed": 2})
-    try:
-        tree = load_tree("find_in_bin", params={"target": {"model": 1}, "max_cycles": 2})
-        run_tree(
-            tree,
-            backend=backend,
-            mocks=[mock("**/VerifyHeld", "FAILURE")],
-            settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False),
-        )
-        on_table = backend.suction_attached() is None
-    finally:
-        backend.close()
+    episode = _episode("find_in_bin", {"target": {"model": 1}, "max_cycles": 2}, tmp_path, mocks=[mock("**/VerifyHeld", "FAILURE")])
+    on_table = episode.held_model is None
     events = read_events(tmp_path / "events.jsonl")
     finished = [(e["node"].rsplit("/", 1)[-1], e["new"]) for e in events if e.get("event") == "status" and e.get("new") in ("SUCCESS", "FAILURE")]
     assert ("CheckSeal", "SUCCESS") in finished  # something was lifted
@@ -92,33 +96,15 @@ def test_a_buried_target_needs_a_sweep_first(tmp_path: Path) -> None:
 
 
 def test_the_simple_baseline_runs_and_ends_holding_the_target() -> None:
-    from clutterbt.backends.sim.factory import create
-
-    backend: Any = create({"world": "bin", "seed": 2})
-    try:
-        result, _ = run_tree(load_tree("find_in_bin_simple", params={"target": {"model": 1}}), backend=backend)
-        held = backend.suction_attached()
-        model = next((o.model for o in backend.scene.objects if o.body_id == held), None)
-    finally:
-        backend.close()
-    assert result.outcome == "SUCCESS", result.reason
-    assert model == 1
+    episode = _episode("find_in_bin_simple", {"target": {"model": 1}})
+    assert episode.result.outcome == "SUCCESS", episode.result.reason
+    assert episode.held_model == 1
 
 
 @pytest.mark.parametrize(("tree", "limits"), [("find_in_bin", {"max_sweeps": 0, "max_lifts": 0}), ("find_in_bin_simple", {"max_lifts": 0})])
 def test_with_nothing_left_to_do_the_search_ends_at_once_saying_so(tmp_path: Path, tree: str, limits: dict[str, int]) -> None:
     """Perceiving again would see the same bin: one perception, no motion, FAILURE "gave up"."""
-    from clutterbt.backends.sim.factory import create
-
-    backend: Any = create({"world": "bin", "seed": 2})
-    try:
-        result, _ = run_tree(
-            load_tree(tree, params={"target": {"model": 1}, **limits}),
-            backend=backend,
-            settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False),
-        )
-    finally:
-        backend.close()
+    result = _episode(tree, {"target": {"model": 1}, **limits}, tmp_path).result
     assert result.outcome == "FAILURE"
     assert "gave up" in result.reason
     assert result.actions.get("Perceive") == 1
@@ -127,18 +113,8 @@ def test_with_nothing_left_to_do_the_search_ends_at_once_saying_so(tmp_path: Pat
 
 def test_a_sweep_that_cannot_be_planned_while_sweeps_are_left_means_perceiving_again(tmp_path: Path) -> None:
     """PlanSweep mocked to fail, no lifts allowed, two sweeps: the first failure means perceiving again, the second uses the last sweep up."""
-    from clutterbt.backends.sim.factory import create
-
-    backend: Any = create({"world": "bin", "seed": 2})
-    try:
-        result, _ = run_tree(
-            load_tree("find_in_bin", params={"target": {"model": 1}, "max_lifts": 0, "max_sweeps": 2}),
-            backend=backend,
-            mocks=[mock("**/PlanSweep", "FAILURE")],
-            settings=RunSettings(tick_period=0.05, max_duration=600, out_dir=tmp_path, render=False),
-        )
-    finally:
-        backend.close()
+    params = {"target": {"model": 1}, "max_lifts": 0, "max_sweeps": 2}
+    result = _episode("find_in_bin", params, tmp_path, mocks=[mock("**/PlanSweep", "FAILURE")]).result
     assert result.outcome == "FAILURE"
     assert "gave up" in result.reason
     assert result.actions.get("Perceive") == 2
