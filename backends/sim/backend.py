@@ -280,15 +280,14 @@ class SimBackend:
                     seed=options.seed,
                     rgb_intrinsics=KINECT_V2_COLOUR_QHD,
                 )
-            settler = None
 
             def held() -> tuple[int, ...]:
                 body = suction.attached_body() if suction is not None else gripper.held_body() if gripper is not None else None
                 return () if body is None else (body,)
 
-            if options.early_sleep:
-                settler = Settler(client, [obj.body_id for obj in scene.objects], dt, exclude=held)
-            freezer = Freezer(client, [obj.body_id for obj in scene.objects], robot.body_id, dt, exclude=held) if options.freeze_far else None
+            movable = [obj.body_id for obj in scene.objects]
+            settler = Settler(client, movable, dt, exclude=held) if options.early_sleep else None
+            freezer = Freezer(client, movable, robot.body_id, dt, exclude=held) if options.freeze_far else None
         except BaseException:
             if p.isConnected(physicsClientId=client):
                 p.disconnect(physicsClientId=client)

@@ -243,57 +243,50 @@ def plan_suction(
         return PlanFailure(f"suction: object {obj.id} shows no flat upward surface to seal on")
     own = np.concatenate([s.surface.points for s in obj.surfaces], axis=0)
     towards = [model.base_pose[:3, 3]] + ([np.array([*BIN.center_xy, BIN.rim_z])] if scene.world == "bin" else [])
-    candidates = [
-        (surface, label, axis)
-        for surface in surfaces
-        for label, axis in approach_axes(contact_point(surface), np.asarray(surface.surface.normal, dtype=np.float64), towards, params.tilt_deg)
-    ]
-    excluded_for: int | None = None
-    for surface, label, normal in candidates:
+    for surface in surfaces:
         point = contact_point(surface)
-        if excluded_for != surface.surface.id:
-            # the column the nozzle descends through is the aligned one's: a 10 deg tilt stays within its 2 cm radius
-            surface_normal = np.asarray(surface.surface.normal, dtype=np.float64)
-            scene.set_obstacles(estimate.cloud, exclude=np.concatenate([own, nozzle_column(estimate.cloud, point, surface_normal, params)]))
-            excluded_for = surface.surface.id
-        for k, yaw in enumerate(params.yaw_deg):
-            tag = f"surface {surface.surface.id} yaw {yaw:g}" + ("" if label == "aligned" else f" {label}")
-            contact = nozzle_pose(point - params.press_m * normal, normal, math.radians(yaw))
-            pre = contact.copy()
-            pre[:3, 3] += (params.approach_m + params.press_m) * normal
-            ik = solve_ik(model, arm, pre, q0, chain=chain, seed=params.seed + k)
-            if ik.q is None:
-                tried.append(f"{tag}: pre-contact pose out of reach")
-                continue
-            if not scene.is_valid(arm, ik.q):
-                tried.append(f"{tag}: pre-contact pose in collision ({', '.join(scene.collisions(arm, ik.q)[:3])})")
-                continue
-            descend, why = _straight(scene, arm, chain, ik.q, -normal, params.approach_m + params.press_m, params.step_m)
-            if descend is None:
-                tried.append(f"{tag}: descent {why}")
-                continue
-            lift, why = _straight(scene, arm, chain, descend[-1], np.array([0.0, 0.0, 1.0]), params.lift_m, params.step_m)
-            if lift is None:
-                tried.append(f"{tag}: lift {why}")
-                continue
-            clear, why = _straight(scene, arm, chain, lift[-1], np.array([0.0, 0.0, 1.0]), params.clear_m, params.step_m)
-            if clear is None:
-                tried.append(f"{tag}: rise out of the pile {why}")
-                continue
-            approach = scene.plan(arm, q0, ik.q, planner=params.planner, timeout_s=params.timeout_s, seed=params.seed)
-            if approach.path is None:
-                tried.append(f"{tag}: approach {approach.reason}")
-                continue
-            return SuctionPlan(
-                object_id=obj.id,
-                surface=surface,
-                contact_pose=contact,
-                yaw_deg=yaw,
-                approach=timed_motion(model, arm, approach.path, "approach"),
-                descend=timed_motion(model, arm, descend, "descend", params.slow_scale),
-                lift=timed_motion(model, arm, lift, "lift", params.slow_scale),
-                clear=timed_motion(model, arm, clear, "clear", params.slow_scale),
-                tried=tuple(tried),
-                axis=label,
-            )
+        surface_normal = np.asarray(surface.surface.normal, dtype=np.float64)
+        # the column the nozzle descends through is the aligned one's: a 10 deg tilt stays within its 2 cm radius
+        scene.set_obstacles(estimate.cloud, exclude=np.concatenate([own, nozzle_column(estimate.cloud, point, surface_normal, params)]))
+        for label, normal in approach_axes(point, surface_normal, towards, params.tilt_deg):
+            for k, yaw in enumerate(params.yaw_deg):
+                tag = f"surface {surface.surface.id} yaw {yaw:g}" + ("" if label == "aligned" else f" {label}")
+                contact = nozzle_pose(point - params.press_m * normal, normal, math.radians(yaw))
+                pre = contact.copy()
+                pre[:3, 3] += (params.approach_m + params.press_m) * normal
+                ik = solve_ik(model, arm, pre, q0, chain=chain, seed=params.seed + k)
+                if ik.q is None:
+                    tried.append(f"{tag}: pre-contact pose out of reach")
+                    continue
+                if not scene.is_valid(arm, ik.q):
+                    tried.append(f"{tag}: pre-contact pose in collision ({', '.join(scene.collisions(arm, ik.q)[:3])})")
+                    continue
+                descend, why = _straight(scene, arm, chain, ik.q, -normal, params.approach_m + params.press_m, params.step_m)
+                if descend is None:
+                    tried.append(f"{tag}: descent {why}")
+                    continue
+                lift, why = _straight(scene, arm, chain, descend[-1], np.array([0.0, 0.0, 1.0]), params.lift_m, params.step_m)
+                if lift is None:
+                    tried.append(f"{tag}: lift {why}")
+                    continue
+                clear, why = _straight(scene, arm, chain, lift[-1], np.array([0.0, 0.0, 1.0]), params.clear_m, params.step_m)
+                if clear is None:
+                    tried.append(f"{tag}: rise out of the pile {why}")
+                    continue
+                approach = scene.plan(arm, q0, ik.q, planner=params.planner, timeout_s=params.timeout_s, seed=params.seed)
+                if approach.path is None:
+                    tried.append(f"{tag}: approach {approach.reason}")
+                    continue
+                return SuctionPlan(
+                    object_id=obj.id,
+                    surface=surface,
+                    contact_pose=contact,
+                    yaw_deg=yaw,
+                    approach=timed_motion(model, arm, approach.path, "approach"),
+                    descend=timed_motion(model, arm, descend, "descend", params.slow_scale),
+                    lift=timed_motion(model, arm, lift, "lift", params.slow_scale),
+                    clear=timed_motion(model, arm, clear, "clear", params.slow_scale),
+                    tried=tuple(tried),
+                    axis=label,
+                )
     return PlanFailure(f"suction: no collision-free approach, descent and lift for object {obj.id} ({len(tried)} candidates)", tuple(tried))
