@@ -146,6 +146,7 @@ class SimOptions:
         obstacles: table world: how many obstacles (None: the scene's default).
         interfering: table world: how many of them interfere with the grasp (None: the scene's choice).
         physics_hz: physics steps per second.
+        solver_iterations: constraint-solver iterations per physics step.
         early_sleep: put the scene's objects to sleep once nothing has moved for 0.5 s
             (:mod:`~clutterbt.backends.sim.settle`), instead of only after Bullet's 2 s at rest.
         freeze_far: make scene objects at rest farther than 6 cm from everything that moves static
@@ -161,6 +162,7 @@ class SimOptions:
     obstacles: int | None = None
     interfering: int | None = None
     physics_hz: float = PHYSICS_HZ
+    solver_iterations: int = SOLVER_ITERATIONS
     early_sleep: bool = True
     freeze_far: bool = False
 
@@ -229,7 +231,7 @@ class SimBackend:
             dt = 1.0 / options.physics_hz
             p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
             p.setPhysicsEngineParameter(
-                fixedTimeStep=dt, numSolverIterations=SOLVER_ITERATIONS, numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=client
+                fixedTimeStep=dt, numSolverIterations=options.solver_iterations, numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=client
             )
             renderer = Renderer.create(client, "tiny" if options.gui else options.renderer)
             scene: scenes.BinScene | scenes.TableScene

@@ -4,21 +4,22 @@ Registered in pyproject.toml as ``[project.entry-points."clutterbt.backends"] si
 "clutterbt.backends.sim.factory:create"``. Options (values may be strings, as typed on a command
 line, or already-parsed YAML scalars):
 
-==============  ======================  =====================================================
-option          values                  meaning
-==============  ======================  =====================================================
-world           ``bin`` | ``table``     paper A's bin of blocks (HIRO) or paper B's table (MICO2); default bin
-seed            integer                 scene generation and camera noise; default 0
-gui             boolean                 a pybullet window (needs a display); default false
-renderer        ``egl`` | ``tiny``      EGL plugin (falls back to TinyRenderer) or TinyRenderer; default egl
-n_blocks        integer 1..60           bin world: blocks in the bin; default: the scene's
-target          apple|banana|cup|bottle table world: the target's class; default: the scene's
-obstacles       integer 0..20           table world: obstacles on the table; default: the scene's
-interfering     integer 0..obstacles    table world: obstacles in the way of the grasp; default: the scene's
-physics_hz      number 60..2000         physics steps per second; default 240
-early_sleep     boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
-freeze_far      boolean                 objects at rest 6 cm from all that moves are static (``backends.sim.freeze``); default false
-==============  ======================  =====================================================
+==================  ======================  =====================================================
+option              values                  meaning
+==================  ======================  =====================================================
+world               ``bin`` | ``table``     paper A's bin of blocks (HIRO) or paper B's table (MICO2); default bin
+seed                integer                 scene generation and camera noise; default 0
+gui                 boolean                 a pybullet window (needs a display); default false
+renderer            ``egl`` | ``tiny``      EGL plugin (falls back to TinyRenderer) or TinyRenderer; default egl
+n_blocks            integer 1..60           bin world: blocks in the bin; default: the scene's
+target              apple|banana|cup|bottle table world: the target's class; default: the scene's
+obstacles           integer 0..20           table world: obstacles on the table; default: the scene's
+interfering         integer 0..obstacles    table world: obstacles in the way of the grasp; default: the scene's
+physics_hz          number 60..2000         physics steps per second; default 240
+solver_iterations   integer 5..200          constraint-solver iterations per physics step; default 50
+early_sleep         boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
+freeze_far          boolean                 objects at rest 6 cm from all that moves are static (``backends.sim.freeze``); default false
+==================  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
 executive reports it as ``backend 'sim': ...`` and exits with code 2).
@@ -30,7 +31,7 @@ import math
 from collections.abc import Mapping
 from typing import Any, cast
 
-from .backend import PHYSICS_HZ, RendererChoice, SimBackend, SimOptions, World
+from .backend import PHYSICS_HZ, SOLVER_ITERATIONS, RendererChoice, SimBackend, SimOptions, World
 
 __all__ = ["OPTIONS", "TARGETS", "create", "parse_options"]
 
@@ -44,6 +45,7 @@ OPTIONS: tuple[str, ...] = (
     "obstacles",
     "interfering",
     "physics_hz",
+    "solver_iterations",
     "early_sleep",
     "freeze_far",
 )
@@ -81,6 +83,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     obstacles = _integer(options, "obstacles", None, 0, 20)
     interfering = _integer(options, "interfering", None, 0, 20)
     physics_hz = _number(options, "physics_hz", PHYSICS_HZ, 60.0, 2000.0)
+    solver_iterations = _integer(options, "solver_iterations", SOLVER_ITERATIONS, 5, 200)
     early_sleep = _boolean(options, "early_sleep", True)
     freeze_far = _boolean(options, "freeze_far", False)
     for name, value, own in (
@@ -95,6 +98,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         raise ValueError(f"option interfering must be at most obstacles ({obstacles}), got {interfering}")
     assert seed is not None
     assert physics_hz is not None
+    assert solver_iterations is not None
     assert world is not None
     assert renderer is not None
     return SimOptions(
@@ -107,6 +111,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         obstacles=obstacles,
         interfering=interfering,
         physics_hz=physics_hz,
+        solver_iterations=solver_iterations,
         early_sleep=early_sleep,
         freeze_far=freeze_far,
     )
