@@ -478,6 +478,44 @@ class SimArm:
             )
             self._fail(handle, "goal_tolerance", message, measured)
 
+    # -- coasting (see :mod:`.coast`) -------------------------------------------------------------
+
+    def excursion(self, steps: int) -> FloatArray:
+        """(J,) each joint's largest distance from its measured position over the next ``steps`` commands, rad (m)."""
+        motion = self._motion
+        if motion is None or motion.holding:
+            return self._zeros
+        k = self._clock.steps - motion.start_step
+        plan = motion.plan
+        lo, hi = min(max(k, 0), plan.last), min(max(k + steps, 0), plan.last)
+        measured = self._robot.measure_positions(self._indices)
+        return np.asarray(np.abs(plan.positions[lo : hi + 1] - measured).max(axis=0), dtype=np.float64)
+
+    def coast(self) -> None:
+        """Put the joints where the command is now (the clock has moved on without physics), and end the action when due.
+
+        The arm is then exactly on its command, so the tracking checks of :meth:`post_step` hold by
+        construction; what is left is ending the action at (or after) the trajectory's end.
+        """
+        motion = self._motion
+        if motion is None or motion.holding:
+            return
+        k = self._clock.steps - motion.start_step
+        plan = motion.plan
+        ended = k >= plan.last
+        positions = plan.positions[min(k, plan.last)]
+        velocities = self._zeros if ended else plan.velocities[k]
+        self._robot.reset_joints(self._indices, positions, velocities)
+        self._robot.command_indices(self._indices, self._forces, positions, velocities)
+        handle = motion.handle
+        if handle is None:
+            motion.holding = ended
+            return
+        handle._set_elapsed(k * self._clock.dt)
+        if ended:
+            self._end(handle, ActionStatus.SUCCEEDED)
+            self._motion = _Motion(plan, motion.start_step, None, holding=True)
+
     # -- internals -----------------------------------------------------------------------------
 
     def _unit(self, name: str) -> str:

@@ -69,6 +69,7 @@ from ..types import Fault
 from . import scenes
 from .arm import SimArm
 from .camera import SimCamera
+from .coast import Coaster, excursion_bound
 from .depth_noise import DepthNoiseModel
 from .freeze import Freezer
 from .gripper import SimGripper
@@ -151,6 +152,8 @@ class SimOptions:
             (:mod:`~clutterbt.backends.sim.settle`), instead of only after Bullet's 2 s at rest.
         freeze_far: make scene objects at rest farther than 6 cm from everything that moves static
             until something comes near (:mod:`~clutterbt.backends.sim.freeze`); off by default.
+        coast: take the robot's motion through free space kinematically, without physics steps,
+            while the scene is at rest (:mod:`~clutterbt.backends.sim.coast`).
     """
 
     world: World = "bin"
@@ -165,6 +168,7 @@ class SimOptions:
     solver_iterations: int = SOLVER_ITERATIONS
     early_sleep: bool = True
     freeze_far: bool = False
+    coast: bool = True
 
     def as_dict(self) -> dict[str, Any]:
         """The options that are set, JSON-able."""
@@ -196,6 +200,7 @@ class SimBackend:
         cameras: Mapping[str, Camera],
         settler: Settler | None = None,
         freezer: Freezer | None = None,
+        coaster: Coaster | None = None,
     ) -> None:
         self.options = options
         self.client_id = client_id
@@ -211,6 +216,7 @@ class SimBackend:
         self._cameras = MappingProxyType(dict(cameras))
         self._settler = settler
         self._freezer = freezer
+        self._coaster = coaster
         self._asked = 0.0
         self._closed = False
 
@@ -231,7 +237,11 @@ class SimBackend:
             dt = 1.0 / options.physics_hz
             p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
             p.setPhysicsEngineParameter(
-                fixedTimeStep=dt, numSolverIterations=options.solver_iterations, numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=client
+                fixedTimeStep=dt,
+                numSolverIterations=options.solver_iterations,
+                numSubSteps=0,
+                deterministicOverlappingPairs=1,
+                physicsClientId=client,
             )
             renderer = Renderer.create(client, "tiny" if options.gui else options.renderer)
             scene: scenes.BinScene | scenes.TableScene
@@ -290,11 +300,12 @@ class SimBackend:
             movable = [obj.body_id for obj in scene.objects]
             settler = Settler(client, movable, dt, exclude=held) if options.early_sleep else None
             freezer = Freezer(client, movable, robot.body_id, dt, exclude=held) if options.freeze_far else None
+            coaster = Coaster(client, robot.body_id, movable, scene.static_bodies) if options.coast else None
         except BaseException:
             if p.isConnected(physicsClientId=client):
                 p.disconnect(physicsClientId=client)
             raise
-        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer)
+        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer, coaster)
 
     # -- RobotBackend ------------------------------------------------------------------------------
 
@@ -348,6 +359,9 @@ class SimBackend:
         self._check_open()
         self._asked += dt
         steps = round(self._asked / self._clock.dt) - self._clock.steps
+        if steps > 0 and self._may_coast(steps):
+            self._coast(steps)
+            return
         client = self.client_id
         arms, suction, gripper, settler, freezer = self._arm_list, self._suction, self._gripper, self._settler, self._freezer
         for _ in range(steps):
@@ -382,6 +396,7 @@ class SimBackend:
             "robot": self.robot.model.name,
             "physics_hz": self.options.physics_hz,
             "early_sleeps": self._settler.forced if self._settler is not None else 0,
+            "coasted_s": self._coaster.coasted_steps * self._clock.dt if self._coaster is not None else 0.0,
         }
 
     def close(self) -> None:
@@ -429,6 +444,35 @@ class SimBackend:
     def _check_open(self) -> None:
         if self._closed:
             raise RuntimeError("the sim backend is closed")
+
+    def _may_coast(self, steps: int) -> bool:
+        """Whether the next ``steps`` steps may be coasted (:mod:`.coast`): tools idle or carrying, robot clear of everything."""
+        coaster, suction, gripper = self._coaster, self._suction, self._gripper
+        if coaster is None or not any(arm.busy for arm in self._arm_list):
+            return False
+        if gripper is not None and (gripper.busy or gripper.held_body() is not None):
+            return False
+        if suction is not None and not suction.coastable:
+            return False
+        bound, links = 0.0, set()
+        for arm in self._arm_list:
+            excursions = arm.excursion(steps)
+            if excursions.any():
+                indices = self.robot.joint_indices(arm.joint_names)
+                bound += excursion_bound(excursions, self.robot.lever_arms(indices), coaster.params.pad_m)
+                links.update(self.robot.subtree(indices[0]))
+        return coaster.clear_for(bound, sorted(links), suction.attached_body() if suction is not None else None)
+
+    def _coast(self, steps: int) -> None:
+        assert self._coaster is not None
+        self._coaster.settle(self._suction.attached_body() if self._suction is not None else None)
+        self._clock.skip(steps)
+        for arm in self._arm_list:
+            arm.coast()
+        if self._suction is not None:
+            self._suction.coast()
+        self._coaster.coasted_steps += steps
+        self._refresh_busy()
 
     def _refresh_busy(self) -> None:
         busy = any(arm.busy for arm in self._arm_list)

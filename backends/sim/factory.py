@@ -19,6 +19,7 @@ physics_hz          number 60..2000         physics steps per second; default 24
 solver_iterations   integer 5..200          constraint-solver iterations per physics step; default 50
 early_sleep         boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
 freeze_far          boolean                 objects at rest 6 cm from all that moves are static (``backends.sim.freeze``); default false
+coast               boolean                 free-space robot motion without physics steps (``backends.sim.coast``); default true
 ==================  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
@@ -48,6 +49,7 @@ OPTIONS: tuple[str, ...] = (
     "solver_iterations",
     "early_sleep",
     "freeze_far",
+    "coast",
 )
 """Every option the sim backend accepts."""
 
@@ -86,6 +88,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     solver_iterations = _integer(options, "solver_iterations", SOLVER_ITERATIONS, 5, 200)
     early_sleep = _boolean(options, "early_sleep", True)
     freeze_far = _boolean(options, "freeze_far", False)
+    coast = _boolean(options, "coast", True)
     for name, value, own in (
         ("n_blocks", n_blocks, "bin"),
         ("target", target, "table"),
@@ -114,6 +117,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         solver_iterations=solver_iterations,
         early_sleep=early_sleep,
         freeze_far=freeze_far,
+        coast=coast,
     )
 
 

@@ -112,11 +112,17 @@ class Freezer:
         lo = np.array([b[0] for b in boxes], dtype=np.float64)
         hi = np.array([b[1] for b in boxes], dtype=np.float64)
         speeds = np.array([0.0 if b in self.frozen else float(np.linalg.norm(p.getBaseVelocity(b, physicsClientId=client)[0])) for b in self._bodies])
-        robot_boxes = [p.getAABB(self._robot, link, physicsClientId=client) for link in self._links]
         active = [k for k, b in enumerate(self._bodies) if b in excluded or speeds[k] > self._params.moving_mps]
-        active_lo = np.array([b[0] for b in robot_boxes] + [lo[k] for k in active], dtype=np.float64).reshape(-1, 3)
-        active_hi = np.array([b[1] for b in robot_boxes] + [hi[k] for k in active], dtype=np.float64).reshape(-1, 3)
-        far = box_distances(lo, hi, active_lo, active_hi) > self._params.radius_m
+        radius = self._params.radius_m
+        far = box_distances(lo, hi, lo[active], hi[active]) > radius
+        robot_boxes = [p.getAABB(self._robot, link, physicsClientId=client) for link in self._links]
+        robot_lo = np.array([b[0] for b in robot_boxes], dtype=np.float64)
+        robot_hi = np.array([b[1] for b in robot_boxes], dtype=np.float64)
+        # A link's box is only a bound (a forearm's box spans much of the bin): where the boxes come
+        # within the radius, the robot's true distance decides.
+        near_robot_box = box_distances(lo, hi, robot_lo, robot_hi) <= radius
+        for k in np.flatnonzero(far & near_robot_box):
+            far[k] = not p.getClosestPoints(self._robot, self._bodies[k], radius, physicsClientId=client)
         for k, body in enumerate(self._bodies):
             if body in excluded:
                 continue
@@ -131,10 +137,17 @@ class Freezer:
             self._thaw(body)
 
     def _freeze(self, body: int) -> None:
-        self._mass[body] = float(p.getDynamicsInfo(body, BASE_LINK, physicsClientId=self._client)[0])
-        p.changeDynamics(body, BASE_LINK, mass=0.0, physicsClientId=self._client)
+        client = self._client
+        self._mass[body] = float(p.getDynamicsInfo(body, BASE_LINK, physicsClientId=client)[0])
+        p.changeDynamics(body, BASE_LINK, mass=0.0, physicsClientId=client)
+        # At rest and asleep: Bullet skips the pairs of two inactive bodies, and a static body keeps
+        # the velocity it had (it would read as moving, and keep the settler from putting the rest to sleep).
+        p.resetBaseVelocity(body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=client)
+        p.changeDynamics(body, BASE_LINK, activationState=p.ACTIVATION_STATE_SLEEP, physicsClientId=client)
         self.frozen.add(body)
 
     def _thaw(self, body: int) -> None:
-        p.changeDynamics(body, BASE_LINK, mass=self._mass.pop(body), physicsClientId=self._client)
+        client = self._client
+        p.changeDynamics(body, BASE_LINK, mass=self._mass.pop(body), physicsClientId=client)
+        p.changeDynamics(body, BASE_LINK, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=client)
         self.frozen.discard(body)

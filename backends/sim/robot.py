@@ -82,6 +82,10 @@ class SimClock:
         """One physics step has passed."""
         self.steps += 1
 
+    def skip(self, steps: int) -> None:
+        """``steps`` steps' time has passed without physics (coasting, see :mod:`.coast`)."""
+        self.steps += steps
+
 
 class DeviceLog:
     """Collects the faults of a backend's devices and reports events to the attached sink, if any.
@@ -147,6 +151,7 @@ class SimRobot:
         efforts: Mapping[str, float],
         prismatic: frozenset[str],
         clock: Callable[[], float],
+        parents: Mapping[int, int] | None = None,
     ) -> None:
         self.client_id = client_id
         self.model = model
@@ -160,6 +165,8 @@ class SimRobot:
         self._busy = False
         self._gains: dict[int, tuple[list[float], list[float]]] = {}
         self.joint_names: tuple[str, ...] = tuple(model.joint_limits)
+        self._parents = MappingProxyType(dict(parents or {}))
+        self._subtrees: dict[int, tuple[int, ...]] = {}
 
     @classmethod
     def load(cls, client_id: int, model: RobotModel, clock: Callable[[], float]) -> SimRobot:
@@ -193,10 +200,12 @@ class SimRobot:
         links: dict[str, int] = {tree.root: BASE_LINK}
         efforts: dict[str, float] = {}
         prismatic: set[str] = set()
+        parents: dict[int, int] = {}
         for index in range(p.getNumJoints(body, physicsClientId=client_id)):
             info = p.getJointInfo(body, index, physicsClientId=client_id)
             name, kind, link = info[1].decode(), int(info[2]), info[12].decode()
             links[link] = index
+            parents[index] = int(info[16])
             if kind in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC):
                 joints[name] = index
                 efforts[name] = float(info[10])
@@ -205,7 +214,7 @@ class SimRobot:
         missing = set(model.joint_limits) - set(joints)
         if missing:
             raise RuntimeError(f"{model.urdf_path}: pybullet lacks the joints {sorted(missing)}")
-        robot = cls(client_id, model, body, joints, links, efforts, frozenset(prismatic), clock)
+        robot = cls(client_id, model, body, joints, links, efforts, frozenset(prismatic), clock, parents)
         for name, q in model.home.items():
             p.resetJointState(body, joints[name], q, 0.0, physicsClientId=client_id)
         names = tuple(model.home)
@@ -241,6 +250,31 @@ class SimRobot:
     def link_names(self) -> tuple[str, ...]:
         """Every link, base first, in pybullet's order."""
         return tuple(sorted(self._link_indices, key=self._link_indices.__getitem__))
+
+    def subtree(self, index: int) -> tuple[int, ...]:
+        """Link ``index`` and every link below it (what joint ``index`` moves), in pybullet's order."""
+        if index not in self._subtrees:
+            below = {index}
+            for link in sorted(self._parents):  # pybullet numbers a child after its parent
+                if self._parents[link] in below:
+                    below.add(link)
+            self._subtrees[index] = tuple(sorted(below))
+        return self._subtrees[index]
+
+    def lever_arms(self, indices: Sequence[int]) -> FloatArray:
+        """(J,) for each joint at pybullet ``indices``, the largest distance from its frame to a link frame it moves, m.
+
+        Link frames sit on the joints, so a point of a link between two frames is no farther from
+        the joint than the farther frame plus the link's own thickness (which the caller pads).
+        """
+        links = list(range(p.getNumJoints(self.body_id, physicsClientId=self.client_id)))
+        states = p.getLinkStates(self.body_id, links, computeForwardKinematics=True, physicsClientId=self.client_id)
+        origins = np.array([s[4] for s in states], dtype=np.float64)
+        arms = np.zeros(len(indices))
+        for k, index in enumerate(indices):
+            moved = list(self.subtree(index))
+            arms[k] = float(np.linalg.norm(origins[moved] - origins[index], axis=1).max())
+        return arms
 
     def effort(self, name: str) -> float:
         """The URDF ``effort`` of joint ``name``: its motor's force (N) or torque (N m) limit."""
@@ -299,6 +333,11 @@ class SimRobot:
             velocityGains=gains[1],
             physicsClientId=self.client_id,
         )
+
+    def reset_joints(self, indices: Sequence[int], positions: FloatArray, velocities: FloatArray) -> None:
+        """Put the joints at pybullet ``indices`` at ``positions`` (J,) moving at ``velocities`` (J,), without physics."""
+        for index, q, v in zip(indices, positions.tolist(), velocities.tolist(), strict=True):
+            p.resetJointState(self.body_id, index, q, v, physicsClientId=self.client_id)
 
     def set_busy(self, busy: bool) -> None:
         """Keep the robot awake (``True``: something commands it) or let it sleep when at rest."""

@@ -281,6 +281,7 @@ class SimSuction:
         self._on = False
         self._p0, self._target, self._t0 = ATMOSPHERIC_KPA, ATMOSPHERIC_KPA, 0.0
         self._constraint: int | None = None
+        self._body_in_tip: FloatArray | None = None
         self._attached: int | None = None
         self._attached_link = BASE_LINK
         self._load = 0.0
@@ -346,6 +347,27 @@ class SimSuction:
                 self._carry()
         else:
             self._check_load()
+
+    # -- coasting (see :mod:`.coast`) ---------------------------------------------------------------
+
+    @property
+    def coastable(self) -> bool:
+        """Whether nothing it does needs physics steps: nothing sealed, or a block carried (by the constraint)."""
+        return self._attached is None or (self._constraint is not None and self._attached_link == BASE_LINK)
+
+    def coast(self) -> None:
+        """Move the carried block with the tip after the arm coasted (the constraint's pose, the tip's velocity)."""
+        body, body_in_tip = self._attached, self._body_in_tip
+        if body is None or self._constraint is None or body_in_tip is None:
+            return
+        client = self._client
+        state = p.getLinkState(self._robot.body_id, self._tip, computeLinkVelocity=True, computeForwardKinematics=True, physicsClientId=client)
+        tip = pose_matrix(state[0], state[1])
+        pose = tip @ body_in_tip
+        p.resetBasePositionAndOrientation(body, pose[:3, 3].tolist(), matrix_to_quaternion(pose[:3, :3]).tolist(), physicsClientId=client)
+        linear, angular = np.asarray(state[6], dtype=np.float64), np.asarray(state[7], dtype=np.float64)
+        velocity = linear + np.cross(angular, pose[:3, 3] - tip[:3, 3])
+        p.resetBaseVelocity(body, velocity.tolist(), angular.tolist(), physicsClientId=client)
 
     # -- internals ---------------------------------------------------------------------------------
 
@@ -546,13 +568,13 @@ class SimSuction:
         )
         p.changeConstraint(constraint, maxForce=CONSTRAINT_MAX_FORCE, physicsClientId=self._client)
         p.setCollisionFilterPair(self._robot.body_id, body, self._nozzle, link, 0, physicsClientId=self._client)
-        self._constraint, self._load = constraint, 0.0
+        self._constraint, self._load, self._body_in_tip = constraint, 0.0, body_in_tip
 
     def _press(self) -> None:
         """Hand the sealed body from the constraint back to contact."""
         if self._constraint is not None:
             p.removeConstraint(self._constraint, physicsClientId=self._client)
-            self._constraint = None
+            self._constraint, self._body_in_tip = None, None
         if self._attached is not None:
             p.setCollisionFilterPair(self._robot.body_id, self._attached, self._nozzle, self._attached_link, 1, physicsClientId=self._client)
         self._load = 0.0
