@@ -454,7 +454,7 @@ class SimBackend:
             return False
         if suction is not None and not suction.coastable:
             return False
-        bound, links = 0.0, set()
+        bound, links = 0.0, set[int]()
         for arm in self._arm_list:
             excursions = arm.excursion(steps)
             if excursions.any():

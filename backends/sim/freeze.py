@@ -121,7 +121,7 @@ class Freezer:
         # A link's box is only a bound (a forearm's box spans much of the bin): where the boxes come
         # within the radius, the robot's true distance decides.
         near_robot_box = box_distances(lo, hi, robot_lo, robot_hi) <= radius
-        for k in np.flatnonzero(far & near_robot_box):
+        for k in np.flatnonzero(far & near_robot_box).tolist():
             far[k] = not p.getClosestPoints(self._robot, self._bodies[k], radius, physicsClientId=client)
         for k, body in enumerate(self._bodies):
             if body in excluded:
