@@ -14,8 +14,10 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 from clutterbt.backends.protocols import ActionHandle, Arm
+from clutterbt.backends import objectdb
+from clutterbt.backends.frames import pose_matrix
 from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics
-from clutterbt.backends.sim.backend import SOLVER_ITERATIONS
+from clutterbt.backends.sim.backend import SOLVER_ITERATIONS, SimBackend
 from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
 from clutterbt.backends.types import JointTrajectory
 
@@ -115,3 +117,20 @@ def tool_offset_move(arm: Arm, model: RobotModel, dx: Sequence[float]) -> JointT
     here.update(zip(arm.joint_names, arm.state().positions, strict=True))
     goal = offset_ik(model, here, arm.joint_names, arm.tool_frame, dx)
     return smooth_move(arm.joint_names, arm.state().positions, goal, arm.limits)
+
+
+def top_face(backend: SimBackend) -> tuple[int, Array] | None:
+    """The highest block face of at least 30 x 30 mm that points up (within 8 deg): (body, centre)."""
+    db = objectdb.load_blocks()
+    best: tuple[int, Array] | None = None
+    for obj in backend.scene.objects:
+        pose = pose_matrix(*p.getBasePositionAndOrientation(obj.body_id, physicsClientId=backend.client_id))
+        model = db.objects[int(obj.model)]
+        for face in objectdb.face_frames(model):
+            if face.shape != "rectangle" or min(db.surfaces[face.surface_id].size_mm) < 30.0:
+                continue
+            if (pose[:3, :3] @ face.normal)[2] > math.cos(math.radians(8.0)):
+                centre = pose[:3, :3] @ face.centre + pose[:3, 3]
+                if best is None or centre[2] > best[1][2]:
+                    best = (obj.body_id, centre)
+    return best

@@ -21,7 +21,7 @@ from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
 from clutterbt.executive.backend import Backend, create_backend
 from clutterbt.executive.errors import UsageError
 
-from tests.backends.simtools import smooth_move, tool_offset_move
+from tests.backends.simtools import smooth_move, tool_offset_move, top_face
 
 Array = npt.NDArray[np.float64]
 
@@ -294,30 +294,10 @@ def test_close_is_idempotent_and_final() -> None:
 # Suction on the generated pile
 
 
-def _top_face(backend: SimBackend) -> tuple[int, Array] | None:
-    """The highest block face of at least 30 x 30 mm that points up (within 8 deg): (body, centre)."""
-    from clutterbt.backends import objectdb
-    from clutterbt.backends.frames import pose_matrix
-
-    db = objectdb.load_blocks()
-    best: tuple[int, Array] | None = None
-    for obj in backend.scene.objects:
-        pose = pose_matrix(*p.getBasePositionAndOrientation(obj.body_id, physicsClientId=backend.client_id))
-        model = db.objects[int(obj.model)]
-        for face in objectdb.face_frames(model):
-            if face.shape != "rectangle" or min(db.surfaces[face.surface_id].size_mm) < 30.0:
-                continue
-            if (pose[:3, :3] @ face.normal)[2] > math.cos(math.radians(8.0)):
-                centre = pose[:3, :3] @ face.centre + pose[:3, 3]
-                if best is None or centre[2] > best[1][2]:
-                    best = (obj.body_id, centre)
-    return best
-
-
 def test_a_block_of_the_pile_is_sealed_on_and_lifted() -> None:
     for seed in range(6):
         with create({"world": "bin", "seed": seed, "n_blocks": 12, "renderer": "tiny"}) as backend:
-            found = _top_face(backend)
+            found = top_face(backend)
             if found is None:
                 continue
             body, centre = found
