@@ -6,13 +6,16 @@ nozzle lifts one block, or the plate pushes a few, most of the pile cannot move.
 stirred pile: with half the blocks made static a step costs 0.64-0.66 ms instead of 1.10-1.21 ms,
 with three quarters 0.36-0.37 ms.
 
-What: every :attr:`FreezeParams.period_s` the freezer takes the *active* boxes: the bounding box of
-every robot link, of the held body, and of every thawed object moving faster than
-:attr:`FreezeParams.moving_mps`. An object at rest whose box is farther than
-:attr:`FreezeParams.radius_m` from all of them is frozen (``changeDynamics`` mass 0: static, out
-of the solver's island; its mass and inertia are kept and restored). A frozen object whose box
-comes within the radius is thawed. The radius is covered well within one period: an object moving
-at 0.1 m/s moves 5 mm in 50 ms, against a 6 cm radius, so a neighbour is thawed before it is touched.
+What: every :attr:`FreezeParams.period_s` the freezer measures each object's distance to what is
+*active*: the robot (its true geometry: where an object's box comes within the radius of a link's
+bounding box, ``getClosestPoints`` decides, since a forearm's axis-aligned box spans much of the
+bin), the held body and every thawed object moving faster than :attr:`FreezeParams.moving_mps`
+(their bounding boxes). An object at rest farther than :attr:`FreezeParams.radius_m` from all of
+them is frozen: ``changeDynamics`` mass 0 (static, out of the solver's island; its mass and
+inertia are kept and restored), velocity zeroed and put to sleep (Bullet skips the pairs of two
+inactive bodies). A frozen object that comes within the radius is thawed and woken. The radius is
+covered well within one period: an object moving at 0.1 m/s moves 5 mm in 50 ms, against a 6 cm
+radius, so a neighbour is thawed before it is touched.
 
 Off by default (the sim option ``freeze_far``). It changes what the simulation computes: a frozen
 block cannot be nudged by a chain of contacts that starts more than the radius away.

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 import pybullet as p
-from clutterbt.backends.protocols import ActionHandle, Arm
 from clutterbt.backends import objectdb
 from clutterbt.backends.frames import pose_matrix
+from clutterbt.backends.protocols import ActionHandle, Arm
 from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics
 from clutterbt.backends.sim.backend import SOLVER_ITERATIONS, SimBackend
 from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot

@@ -5,7 +5,6 @@ Backends are shared per module where a test does not disturb them (launching one
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Iterator, Sequence
 from typing import Any

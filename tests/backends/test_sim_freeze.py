@@ -71,3 +71,19 @@ def test_a_held_body_is_never_frozen(client: int) -> None:
 def test_params_are_checked() -> None:
     with pytest.raises(ValueError, match="period_s"):
         FreezeParams(period_s=0.0)
+
+
+def test_a_box_inside_a_links_bounding_box_but_far_from_the_link_itself_is_frozen(client: int) -> None:
+    # A rod along the diagonal, at the blocks' height: its axis-aligned box spans 0.44 m x 0.44 m, and a block in its corner is 0.24 m from it.
+    rod_shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.3, 0.01, 0.01], physicsClientId=client)
+    turn = p.getQuaternionFromEuler([0.0, 0.0, np.pi / 4])
+    rod = int(p.createMultiBody(0.0, rod_shape, basePosition=[0.0, 0.0, 0.03], baseOrientation=turn, physicsClientId=client))
+    corner = _box(client, 0.0)
+    p.resetBasePositionAndOrientation(corner, [0.19, -0.19, 0.02], [0.0, 0.0, 0.0, 1.0], physicsClientId=client)
+    rod_lo, rod_hi = p.getAABB(rod, -1, physicsClientId=client)
+    lo, hi = p.getAABB(corner, -1, physicsClientId=client)
+    assert box_distances(np.array([lo]), np.array([hi]), np.array([rod_lo]), np.array([rod_hi]))[0] < 0.06  # by boxes, near
+    freezer = Freezer(client, [corner], rod, DT)
+    _step(client, freezer, 0.5)
+    assert freezer.frozen == {corner}
+    assert p.getBaseVelocity(corner, physicsClientId=client) == ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))  # frozen at rest
