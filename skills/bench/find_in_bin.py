@@ -204,6 +204,8 @@ class EpisodeRecord:
         stages_s: wall seconds per stage (:data:`STAGES`), summing to ``wall_s``.
         held: what the suction holds at the end, by the oracle: ``{"model": id, "colour": name}``
             for a block, None for nothing (tells a wrong verification from a search that gave up).
+        coasted_s: sim time the robot moved through free space without physics steps, s
+            (:mod:`clutterbt.backends.sim.coast`).
     """
 
     seed: int
@@ -216,6 +218,7 @@ class EpisodeRecord:
     wall_s: float
     stages_s: dict[str, float] = field(default_factory=dict)
     held: dict[str, Any] | None = None
+    coasted_s: float = 0.0
 
     @property
     def success(self) -> bool:
@@ -226,7 +229,7 @@ class EpisodeRecord:
         """The record as the JSON lists it (no stage split)."""
         out = asdict(self)
         del out["stages_s"]
-        out["sim_s"], out["wall_s"] = round(self.sim_s, 3), round(self.wall_s, 3)
+        out["sim_s"], out["wall_s"], out["coasted_s"] = round(self.sim_s, 3), round(self.wall_s, 3), round(self.coasted_s, 3)
         return out
 
 
@@ -240,12 +243,14 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     ``mean_sweeps``, ``mean_actions`` and ``mean_sim_time_s`` are over the successful episodes (as
     the paper's averages exclude failed rounds); ``all_episodes`` has the same means over every
     episode. ``stages`` is each stage's share of the summed wall time. ``realtime_factor`` is the
-    median of sim time / wall time per episode.
+    median of sim time / wall time per episode; ``coasted_share`` the share of the summed sim time
+    the robot coasted (free-space motion without physics steps).
     """
     n = len(records)
     wins = [r for r in records if r.success]
     low, high = wilson_interval(len(wins), n)
     total_wall = sum(r.wall_s for r in records)
+    total_sim = sum(r.sim_s for r in records)
     stages = {s: round(sum(r.stages_s.get(s, 0.0) for r in records) / total_wall, 4) if total_wall > 0 else None for s in STAGES}
     factors = [r.sim_s / r.wall_s for r in records if r.wall_s > 0]
     return {
@@ -264,6 +269,7 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
         },
         "wall_s_per_episode": _mean([r.wall_s for r in records]),
         "realtime_factor": round(median(factors), 4) if factors else None,
+        "coasted_share": round(sum(r.coasted_s for r in records) / total_sim, 4) if total_sim > 0 else None,
         "stages": stages,
         "episodes": [r.to_json() for r in records],
     }
@@ -458,6 +464,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 held={"model": int(held_object.model), "colour": held_object.colour}
                 if held_object is not None and held_object.kind == "block"
                 else None,
+                coasted_s=float(backend.info().get("coasted_s", 0.0)),
             )
     finally:
         backend.close()
@@ -575,7 +582,9 @@ def stage_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, A
     for config in configs:
         shares = policies[config.name]["stages"]
         parts = [f"{s} {shares[s] * 100:.0f} %" if shares[s] is not None else f"{s} -" for s in STAGES]
-        lines.append(f"wall split {config.name}: " + ", ".join(parts))
+        coasted = policies[config.name].get("coasted_share")
+        tail = f"; coasted {coasted * 100:.0f} % of the sim time" if coasted is not None else ""
+        lines.append(f"wall split {config.name}: " + ", ".join(parts) + tail)
     return lines
 
 

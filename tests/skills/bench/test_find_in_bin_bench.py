@@ -29,7 +29,7 @@ from clutterbt.skills.bench.find_in_bin import (
 
 def _record(seed: int, outcome: str, sweeps: int, lifts: int, sim_s: float, wall_s: float) -> EpisodeRecord:
     stages = {"perception": wall_s * 0.5, "planning": wall_s * 0.25, "physics": wall_s * 0.25, "executive": 0.0}
-    return EpisodeRecord(seed, {"model": 4, "colour": "yellow"}, outcome, "SUCCESS: done", sweeps, lifts, sim_s, wall_s, stages)
+    return EpisodeRecord(seed, {"model": 4, "colour": "yellow"}, outcome, "SUCCESS: done", sweeps, lifts, sim_s, wall_s, stages, coasted_s=sim_s / 4)
 
 
 # -- Wilson interval -------------------------------------------------------------------------
@@ -73,8 +73,9 @@ def test_aggregate_means_over_successes_and_shares_over_wall() -> None:
     assert figures["wall_s_per_episode"] == 50.0
     assert figures["realtime_factor"] == 2.0
     assert figures["stages"] == {"perception": 0.5, "planning": 0.25, "physics": 0.25, "executive": 0.0}
+    assert figures["coasted_share"] == 0.25
     assert [e["seed"] for e in figures["episodes"]] == [0, 1, 2]
-    assert set(figures["episodes"][0]) == {"seed", "target", "outcome", "reason", "sweeps", "lifts", "sim_s", "wall_s", "held"}
+    assert set(figures["episodes"][0]) == {"seed", "target", "outcome", "reason", "sweeps", "lifts", "sim_s", "wall_s", "held", "coasted_s"}
 
 
 def test_aggregate_of_no_success_has_no_means() -> None:
@@ -194,7 +195,7 @@ def test_smoke_run_records_the_episode(tmp_path: Path) -> None:
     figures = json.loads(json.dumps(result.figures))  # JSON-able
     assert {"table", "episodes_wanted", "seeds_used", "policies", "paper", "goals", "wall_s"} <= set(figures)
     policy = figures["policies"]["proposed"]
-    for key in ("success_rate", "success_ci95", "mean_sweeps", "mean_actions", "mean_sim_time_s", "wall_s_per_episode", "realtime_factor", "stages"):
+    for key in ("success_rate", "success_ci95", "mean_sweeps", "mean_actions", "mean_sim_time_s", "wall_s_per_episode", "realtime_factor", "coasted_share", "stages"):
         assert key in policy
     assert set(policy["stages"]) == set(STAGES)
     assert sum(policy["stages"].values()) == pytest.approx(1.0, abs=1e-3)
