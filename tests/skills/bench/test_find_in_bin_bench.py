@@ -195,7 +195,17 @@ def test_smoke_run_records_the_episode(tmp_path: Path) -> None:
     figures = json.loads(json.dumps(result.figures))  # JSON-able
     assert {"table", "episodes_wanted", "seeds_used", "policies", "paper", "goals", "wall_s"} <= set(figures)
     policy = figures["policies"]["proposed"]
-    for key in ("success_rate", "success_ci95", "mean_sweeps", "mean_actions", "mean_sim_time_s", "wall_s_per_episode", "realtime_factor", "coasted_share", "stages"):
+    for key in (
+        "success_rate",
+        "success_ci95",
+        "mean_sweeps",
+        "mean_actions",
+        "mean_sim_time_s",
+        "wall_s_per_episode",
+        "realtime_factor",
+        "coasted_share",
+        "stages",
+    ):
         assert key in policy
     assert set(policy["stages"]) == set(STAGES)
     assert sum(policy["stages"].values()) == pytest.approx(1.0, abs=1e-3)
