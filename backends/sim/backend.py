@@ -36,7 +36,10 @@ Clock: :meth:`now` is the number of physics steps taken times the step. :meth:`a
 ``round((t_asked - now) / step)`` steps, where ``t_asked`` is the sum of every ``dt`` asked so far,
 so many small ``dt`` add up exactly. Each step: the arms give their motors this step's targets,
 pybullet steps, then the arms, the suction and the gripper read the result and update their
-actions.
+actions. With the ``coast`` option (the default), an ``advance`` whose motion cannot touch
+anything (the scene at rest, the robot and what it carries farther from everything than it can
+move in the interval) takes no steps: the joints are set along their trajectories and the clock
+moves on (:mod:`~clutterbt.backends.sim.coast`).
 
 Events (:meth:`attach_event_sink`): every command (``execute``, suction ``on``/``off``, gripper
 ``open``/``close``) is a ``command`` event, its outcome a ``result`` event, every fault a ``fault``
@@ -461,7 +464,7 @@ class SimBackend:
                 indices = self.robot.joint_indices(arm.joint_names)
                 bound += excursion_bound(excursions, self.robot.lever_arms(indices), coaster.params.pad_m)
                 links.update(self.robot.subtree(indices[0]))
-        return coaster.clear_for(bound, sorted(links), suction.attached_body() if suction is not None else None)
+        return coaster.clear_for(bound, sorted(links), suction.attached_body() if suction is not None else None, self._clock.steps, steps)
 
     def _coast(self, steps: int) -> None:
         assert self._coaster is not None

@@ -9,9 +9,10 @@ the trajectory is at the end of the interval instead, and lets the clock move on
 
 When (checked by the backend before every ``advance``, one executive tick):
 
-- every scene object but the carried one is at rest: slower than :attr:`CoastParams.rest_mps` and
-  :attr:`CoastParams.rest_radps` (an island kept awake only by the arm's bounding box drifts at
-  < 1 mm/s); coasting puts them to sleep, as the settler (:mod:`.settle`) would;
+- every scene object but the carried one is at rest: asleep, or slower than
+  :attr:`CoastParams.rest_mps` and :attr:`CoastParams.rest_radps` at this check and the one before
+  (an island kept awake only by the arm's bounding box drifts at < 1 mm/s); coasting puts them to
+  sleep, as the settler (:mod:`.settle`) would;
 - the suction is not pressing a sealed body (contact holds it then) and no gripper acts or holds;
 - the robot, and the body it carries, is farther from every other body (scene objects, table, bin)
   and each arm from the robot's other arms, than the most any of its points can move in the
@@ -108,17 +109,29 @@ class Coaster:
         self._static_links = [(body, link) for body in statics for link in range(BASE_LINK, p.getNumJoints(body, physicsClientId=client_id))]
         self.params = params
         self.coasted_steps = 0
+        self._slow_at: int | None = None
 
-    def at_rest(self, held: int | None) -> bool:
-        """Whether every scene object other than ``held`` is slower than the rest speeds."""
+    def at_rest(self, held: int | None, step: int, recent: int) -> bool:
+        """Whether every scene object other than ``held`` rests (asleep, or slow now and at the check before).
+
+        Slow: below the rest speeds, now and at a check at most ``recent`` steps before ``step``
+        (the clock's step count now). Two checks, because an object rocking on its contacts, or starting to tip, passes through
+        slow instants; once coasting puts it to sleep, it stays where it is until something wakes it.
+        """
         client, v2, w2 = self._client, self.params.rest_mps**2, self.params.rest_radps**2
+        moving = False
         for body in self._objects:
             if body == held:
                 continue
             (vx, vy, vz), (wx, wy, wz) = p.getBaseVelocity(body, physicsClientId=client)
-            if vx * vx + vy * vy + vz * vz >= v2 or wx * wx + wy * wy + wz * wz >= w2:
+            speed2, turn2 = vx * vx + vy * vy + vz * vz, wx * wx + wy * wy + wz * wz
+            if speed2 >= v2 or turn2 >= w2:
+                self._slow_at = None
                 return False
-        return True
+            moving = moving or speed2 > 0.0 or turn2 > 0.0
+        slow_before = self._slow_at is not None and step - self._slow_at <= recent
+        self._slow_at = step
+        return not moving or slow_before
 
     def settle(self, held: int | None) -> None:
         """Put every moving scene object but ``held`` to sleep (velocities zeroed): time passes for them without physics."""
@@ -164,9 +177,13 @@ class Coaster:
                     return False
         return True
 
-    def clear_for(self, bound_m: float, links: Sequence[int], held: int | None) -> bool:
-        """Whether robot ``links`` moving at most ``bound_m`` (m) cannot touch anything (``held``: the carried body)."""
+    def clear_for(self, bound_m: float, links: Sequence[int], held: int | None, step: int, steps: int) -> bool:
+        """Whether the ``steps`` steps from clock step ``step``, robot ``links`` moving at most ``bound_m`` (m), cannot touch anything.
+
+        ``held``: the carried body. The scene must rest (:meth:`at_rest`, the earlier check within
+        two such intervals) and the links must be clear (:meth:`clear`) by the bound plus the margin.
+        """
         needed = bound_m + self.params.margin_m
         if needed >= self.params.horizon_m:
             return False
-        return self.at_rest(held) and self.clear(links, held, needed)
+        return self.at_rest(held, step, 2 * steps) and self.clear(links, held, needed)

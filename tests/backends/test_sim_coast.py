@@ -11,7 +11,7 @@ import pytest
 from clutterbt.backends.frames import invert, pose_matrix
 from clutterbt.backends.protocols import Arm
 from clutterbt.backends.sim.backend import SimBackend
-from clutterbt.backends.sim.coast import CoastParams, excursion_bound
+from clutterbt.backends.sim.coast import Coaster, CoastParams, excursion_bound
 from clutterbt.backends.sim.factory import create
 from clutterbt.backends.types import ActionStatus
 
@@ -39,6 +39,31 @@ def test_the_excursion_bound_sums_each_joints_turn_times_its_padded_lever_arm() 
 def test_params_are_checked() -> None:
     with pytest.raises(ValueError, match="horizon_m"):
         CoastParams(horizon_m=0.01, margin_m=0.02)
+
+
+def test_a_scene_rests_when_asleep_or_slow_at_two_checks_running() -> None:
+    client = int(p.connect(p.DIRECT))
+    try:
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.02, 0.02, 0.02], physicsClientId=client)
+        block = int(p.createMultiBody(0.1, shape, basePosition=[0.0, 0.0, 0.02], useMaximalCoordinates=True, physicsClientId=client))
+        robot = int(p.createMultiBody(0.0, shape, basePosition=[1.0, 0.0, 0.02], physicsClientId=client))
+        coaster = Coaster(client, robot, [block], [])
+
+        def push(speed: float) -> None:
+            p.resetBaseVelocity(block, [speed, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=client)
+
+        push(0.02)
+        assert not coaster.at_rest(None, step=0, recent=24)  # moving
+        push(0.002)
+        assert not coaster.at_rest(None, step=12, recent=24)  # slow, but not yet twice
+        assert coaster.at_rest(None, step=24, recent=24)
+        assert not coaster.at_rest(None, step=100, recent=24)  # the check before is too old
+        push(0.0)
+        assert coaster.at_rest(None, step=101, recent=24)  # still: zero velocity
+        push(0.02)
+        assert coaster.at_rest(block, step=200, recent=24)  # the carried body may move
+    finally:
+        p.disconnect(physicsClientId=client)
 
 
 def test_a_free_space_move_is_coasted_and_ends_where_the_stepped_one_does() -> None:
