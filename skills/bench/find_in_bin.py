@@ -35,6 +35,7 @@ import math
 import os
 import random
 import time
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
@@ -233,6 +234,37 @@ class EpisodeRecord:
         return out
 
 
+FAILURE_KINDS: dict[str, str] = {
+    "wrong_block": "the tree ended SUCCESS holding another block (verification accepted it)",
+    "sweeps_used_up": "gave up after max_sweeps sweeps (no candidate reached the threshold)",
+    "lifts_used_up": "gave up after max_lifts lift attempts",
+    "gave_up": "gave up otherwise (nothing left to lift or sweep)",
+    "timeout": "the run's sim-time budget ran out",
+    "other": "any other ending (an error, an interrupt)",
+}
+"""Why a failed episode failed, by key (JSON ``policies.<name>.failures``)."""
+
+MAX_SWEEPS, MAX_LIFTS = 10, 20
+"""The trees' default limits (``max_sweeps``, ``max_lifts``), which the benchmark does not change."""
+
+
+def failure_kind(record: EpisodeRecord) -> str | None:
+    """The :data:`FAILURE_KINDS` key of a failed episode; None for a success."""
+    if record.success:
+        return None
+    if record.reason.startswith("SUCCESS"):
+        return "wrong_block"
+    if record.reason.startswith("TIMEOUT"):
+        return "timeout"
+    if "gave up" in record.reason:
+        if record.sweeps >= MAX_SWEEPS:
+            return "sweeps_used_up"
+        if record.lifts >= MAX_LIFTS:
+            return "lifts_used_up"
+        return "gave_up"
+    return "other"
+
+
 def _mean(values: Sequence[float]) -> float | None:
     return round(sum(values) / len(values), 3) if values else None
 
@@ -244,7 +276,8 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     the paper's averages exclude failed rounds); ``all_episodes`` has the same means over every
     episode. ``stages`` is each stage's share of the summed wall time. ``realtime_factor`` is the
     median of sim time / wall time per episode; ``coasted_share`` the share of the summed sim time
-    the robot coasted (free-space motion without physics steps).
+    the robot coasted (free-space motion without physics steps); ``failures`` counts the failed
+    episodes by :func:`failure_kind`.
     """
     n = len(records)
     wins = [r for r in records if r.success]
@@ -270,6 +303,7 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
         "wall_s_per_episode": _mean([r.wall_s for r in records]),
         "realtime_factor": round(median(factors), 4) if factors else None,
         "coasted_share": round(sum(r.coasted_s for r in records) / total_sim, 4) if total_sim > 0 else None,
+        "failures": dict(Counter(kind for r in records if (kind := failure_kind(r)) is not None).most_common()),
         "stages": stages,
         "episodes": [r.to_json() for r in records],
     }
@@ -585,6 +619,9 @@ def stage_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, A
         coasted = policies[config.name].get("coasted_share")
         tail = f"; coasted {coasted * 100:.0f} % of the sim time" if coasted is not None else ""
         lines.append(f"wall split {config.name}: " + ", ".join(parts) + tail)
+        failures = policies[config.name].get("failures") or {}
+        if failures:
+            lines.append(f"failures {config.name}: " + ", ".join(f"{n} {kind.replace('_', ' ')}" for kind, n in failures.items()))
     return lines
 
 

@@ -15,6 +15,7 @@ from clutterbt.executive.errors import UsageError
 from clutterbt.skills.bench import find_in_bin as fib
 from clutterbt.skills.bench.find_in_bin import (
     BENCHMARK,
+    FAILURE_KINDS,
     STAGES,
     EpisodeRecord,
     EpisodeTask,
@@ -23,6 +24,7 @@ from clutterbt.skills.bench.find_in_bin import (
     choose_target,
     collect,
     configs_for,
+    failure_kind,
     wilson_interval,
 )
 
@@ -230,3 +232,19 @@ def test_sim_options_are_checked_by_the_sim_backend() -> None:
         _sim_options(["seed=3"])
     with pytest.raises(UsageError, match="unknown option warp"):
         _sim_options(["warp=9"])
+
+
+def test_failures_are_told_apart_by_how_the_tree_ended() -> None:
+    def failed(reason: str, sweeps: int = 0, lifts: int = 1) -> EpisodeRecord:
+        return EpisodeRecord(0, {"model": 4, "colour": "yellow"}, "failure", reason, sweeps, lifts, 10.0, 1.0)
+
+    assert failure_kind(_record(0, "success", 1, 1, 10.0, 1.0)) is None
+    assert failure_kind(failed("SUCCESS: /FindInBin/Outcome/Held: True")) == "wrong_block"
+    assert failure_kind(failed("FAILURE: /FindInBin/Outcome/GaveUp: gave up: ...", sweeps=10)) == "sweeps_used_up"
+    assert failure_kind(failed("FAILURE: /FindInBin/Outcome/GaveUp: gave up: max_lifts lifts made", lifts=20)) == "lifts_used_up"
+    assert failure_kind(failed("FAILURE: /FindInBin/Outcome/GaveUp: gave up: ...", sweeps=3)) == "gave_up"
+    assert failure_kind(failed("TIMEOUT: 1800 s")) == "timeout"
+    assert failure_kind(failed("ERROR: boom")) == "other"
+    assert set(FAILURE_KINDS) == {"wrong_block", "sweeps_used_up", "lifts_used_up", "gave_up", "timeout", "other"}
+    figures = aggregate([failed("TIMEOUT: x"), failed("TIMEOUT: y"), failed("SUCCESS: z")])
+    assert figures["failures"] == {"timeout": 2, "wrong_block": 1}
