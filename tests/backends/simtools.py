@@ -19,7 +19,7 @@ from clutterbt.backends.protocols import ActionHandle, Arm
 from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics
 from clutterbt.backends.sim.backend import SOLVER_ITERATIONS, SimBackend
 from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
-from clutterbt.backends.types import JointTrajectory
+from clutterbt.backends.types import ActionStatus, JointTrajectory
 
 Array = npt.NDArray[np.float64]
 DT = 1.0 / 240.0
@@ -134,3 +134,31 @@ def top_face(backend: SimBackend) -> tuple[int, Array] | None:
                 if best is None or centre[2] > best[1][2]:
                     best = (obj.body_id, centre)
     return best
+
+
+def move_tool(backend: SimBackend, arm: Arm, dx: Sequence[float]) -> tuple[ActionStatus, float]:
+    """Move ``arm``'s tool by ``dx`` (m, base frame) and wait; (how it ended, how long it took in sim time, s)."""
+    handle = arm.execute(tool_offset_move(arm, backend.description, dx))
+    start = backend.now()
+    while not handle.status().done:
+        backend.advance(0.05)
+    return handle.status(), backend.now() - start
+
+
+def press_and_seal(backend: SimBackend) -> int | None:
+    """Press the right nozzle 2.5 mm onto the pile's top face (:func:`top_face`) and turn the vacuum on for 0.5 s.
+
+    Returns the body under the nozzle, or None when the pile has no such face.
+    """
+    found = top_face(backend)
+    if found is None:
+        return None
+    body, centre = found
+    arm, suction = backend.arms["right"], backend.suction
+    assert suction is not None
+    for dx in (centre + np.array([0.0, 0.0, 0.03]) - arm.tool_pose()[:3, 3], (0.0, 0.0, -0.0325)):  # above the face, then onto it
+        status, _ = move_tool(backend, arm, dx)
+        assert status is ActionStatus.SUCCEEDED
+    suction.set(True)
+    backend.advance(0.5)
+    return body

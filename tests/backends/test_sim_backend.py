@@ -6,7 +6,7 @@ Backends are shared per module where a test does not disturb them (launching one
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -20,7 +20,7 @@ from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
 from clutterbt.executive.backend import Backend, create_backend
 from clutterbt.executive.errors import UsageError
 
-from tests.backends.simtools import smooth_move, tool_offset_move, top_face
+from tests.backends.simtools import move_tool, press_and_seal, smooth_move
 
 Array = npt.NDArray[np.float64]
 
@@ -296,27 +296,15 @@ def test_close_is_idempotent_and_final() -> None:
 def test_a_block_of_the_pile_is_sealed_on_and_lifted() -> None:
     for seed in range(6):
         with create({"world": "bin", "seed": seed, "n_blocks": 12, "renderer": "tiny"}) as backend:
-            found = top_face(backend)
-            if found is None:
+            body = press_and_seal(backend)
+            if body is None:
                 continue
-            body, centre = found
-            arm, model, suction = backend.arms["right"], backend.description, backend.suction
+            arm, suction = backend.arms["right"], backend.suction
             assert suction is not None
-
-            def move(dx: Sequence[float], arm: Any = arm, model: Any = model, backend: SimBackend = backend) -> None:
-                handle = arm.execute(tool_offset_move(arm, model, dx))
-                while not handle.status().done:
-                    backend.advance(0.05)
-                assert handle.status() is ActionStatus.SUCCEEDED, handle.reason
-
-            move(centre + np.array([0.0, 0.0, 0.03]) - arm.tool_pose()[:3, 3])  # above the face, nozzle down
-            move((0.0, 0.0, -0.0325))  # onto it, pressing 2.5 mm
-            suction.set(True)
-            backend.advance(0.5)
             assert backend.suction_attached() == body, getattr(suction, "refusal", "")
             assert suction.pressure_kpa() < 40.0
             z0 = p.getBasePositionAndOrientation(body, physicsClientId=backend.client_id)[0][2]
-            move((0.0, 0.0, 0.12))
+            assert move_tool(backend, arm, (0.0, 0.0, 0.12))[0] is ActionStatus.SUCCEEDED
             assert backend.suction_attached() == body
             assert p.getBasePositionAndOrientation(body, physicsClientId=backend.client_id)[0][2] - z0 > 0.10
             assert [f.code for f in backend.faults()] == []

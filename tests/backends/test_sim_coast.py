@@ -2,29 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
-
 import numpy as np
 import pybullet as p
 import pytest
 from clutterbt.backends.frames import invert, pose_matrix
-from clutterbt.backends.protocols import Arm
 from clutterbt.backends.sim.backend import SimBackend
 from clutterbt.backends.sim.coast import Coaster, CoastParams, excursion_bound
 from clutterbt.backends.sim.factory import create
 from clutterbt.backends.types import ActionStatus
 
-from tests.backends.simtools import Array, tool_offset_move, top_face
-
-
-def _move(backend: SimBackend, arm: Arm, dx: Sequence[float]) -> tuple[ActionStatus, float]:
-    """Move ``arm``'s tool by ``dx`` (m); (how it ended, how long it took in sim time)."""
-    handle = arm.execute(tool_offset_move(arm, backend.description, dx))
-    start = backend.now()
-    while not handle.status().done:
-        backend.advance(0.05)
-    return handle.status(), backend.now() - start
+from tests.backends.simtools import Array, move_tool, press_and_seal
 
 
 def _pose(backend: SimBackend, body: int) -> Array:
@@ -71,7 +58,7 @@ def test_a_free_space_move_is_coasted_and_ends_where_the_stepped_one_does() -> N
     for coast in (False, True):
         with create({"world": "bin", "seed": 3, "n_blocks": 6, "renderer": "tiny", "coast": coast}) as backend:
             arm = backend.arms["left"]
-            status, took = _move(backend, arm, (0.05, 0.05, 0.08))
+            status, took = move_tool(backend, arm, (0.05, 0.05, 0.08))
             assert status is ActionStatus.SUCCEEDED
             ends[coast] = (arm.state().positions, took, float(backend.info()["coasted_s"]))
     (q_stepped, t_stepped, none), (q_coasted, t_coasted, coasted) = ends[False], ends[True]
@@ -92,7 +79,7 @@ def test_a_move_through_a_block_is_stepped_where_it_comes_near_and_pushes_the_bl
         backend.advance(1.0)
         before = _pose(backend, block)
         top = p.getAABB(block, -1, physicsClientId=client)[1][2]
-        status, took = _move(backend, arm, (0.0, 0.0, top - tip[2] - 0.03))  # 3 cm into it
+        status, took = move_tool(backend, arm, (0.0, 0.0, top - tip[2] - 0.03))  # 3 cm into it
         moved = float(np.linalg.norm(_pose(backend, block)[:3, 3] - before[:3, 3]))
         coasted = float(backend.info()["coasted_s"])
     assert moved > 0.02  # the nozzle met it: had the move been coasted through, it would not have moved
@@ -103,25 +90,15 @@ def test_a_move_through_a_block_is_stepped_where_it_comes_near_and_pushes_the_bl
 def test_a_carried_block_coasts_with_the_nozzle_tip() -> None:
     for seed in range(6):
         with create({"world": "bin", "seed": seed, "n_blocks": 12, "renderer": "tiny"}) as backend:
-            found = top_face(backend)
-            if found is None:
+            body = press_and_seal(backend)
+            if body is None:
                 continue
-            body, centre = found
-            arm, suction = backend.arms["right"], backend.suction
-            assert suction is not None
-
-            def move(dx: Sequence[float], backend: SimBackend = backend, arm: Any = arm) -> None:
-                assert _move(backend, arm, dx)[0] is ActionStatus.SUCCEEDED
-
-            move(centre + np.array([0.0, 0.0, 0.03]) - arm.tool_pose()[:3, 3])
-            move((0.0, 0.0, -0.0325))
-            suction.set(True)
-            backend.advance(0.5)
+            arm = backend.arms["right"]
             assert backend.suction_attached() == body
-            move((0.0, 0.0, 0.15))  # out of the pile
+            assert move_tool(backend, arm, (0.0, 0.0, 0.15))[0] is ActionStatus.SUCCEEDED  # out of the pile
             held_in_tool = invert(arm.tool_pose()) @ _pose(backend, body)
             coasted = float(backend.info()["coasted_s"])
-            move((-0.1, -0.1, 0.0))  # through free space, carrying
+            assert move_tool(backend, arm, (-0.1, -0.1, 0.0))[0] is ActionStatus.SUCCEEDED  # through free space, carrying
             assert float(backend.info()["coasted_s"]) - coasted > 0.5
             assert backend.suction_attached() == body
             after = invert(arm.tool_pose()) @ _pose(backend, body)
