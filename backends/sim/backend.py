@@ -457,13 +457,18 @@ class SimBackend:
             return False
         if suction is not None and not suction.coastable:
             return False
-        bound, links = 0.0, set[int]()
+        excursions: list[NDArray[np.float64]] = []
+        indices: list[int] = []
+        links = set[int]()
         for arm in self._arm_list:
-            excursions = arm.excursion(steps)
-            if excursions.any():
-                indices = self.robot.joint_indices(arm.joint_names)
-                bound += excursion_bound(excursions, self.robot.lever_arms(indices), coaster.params.pad_m)
-                links.update(self.robot.subtree(indices[0]))
+            excursion = arm.excursion(steps)
+            if excursion.any():
+                arm_indices = self.robot.joint_indices(arm.joint_names)
+                excursions.append(excursion)
+                indices += arm_indices
+                links.update(self.robot.subtree(arm_indices[0]))
+        # one forward-kinematics read for every moving arm's lever arms
+        bound = excursion_bound(np.concatenate(excursions), self.robot.lever_arms(indices), coaster.params.pad_m) if indices else 0.0
         return coaster.clear_for(bound, sorted(links), suction.attached_body() if suction is not None else None, self._clock.steps, steps)
 
     def _coast(self, steps: int) -> None:
