@@ -7,6 +7,7 @@ so ``p_a = T_a_b @ p_b`` for homogeneous points.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -90,3 +91,22 @@ def look_at(eye: Sequence[float], target: Sequence[float], up: Sequence[float] =
     transform = np.eye(4)
     transform[:3, 0], transform[:3, 1], transform[:3, 2], transform[:3, 3] = x, y, z, eye_v
     return transform
+
+
+def unit(vector: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vector`` scaled to length 1 (no guard: a zero vector gives NaN)."""
+    out: NDArray[np.float64] = vector / float(np.linalg.norm(vector))
+    return out
+
+
+def axis_angle_matrix(axis: Sequence[float] | NDArray[np.float64], angle: float) -> Matrix:
+    """Rotation matrix (3x3) of ``angle`` rad about the unit vector ``axis`` (Rodrigues' formula)."""
+    x, y, z = (float(v) for v in axis)
+    k: Matrix = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    rotation: Matrix = np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+    return rotation
+
+
+def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """The quaternion ``(x, y, z, w)`` of a rotation of ``yaw`` rad about the world z axis."""
+    return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))

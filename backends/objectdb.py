@@ -41,6 +41,8 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
+from .frames import unit
+
 __all__ = [
     "SHAPES",
     "BoxSolid",
@@ -620,24 +622,20 @@ class _Geometry:
     faces: tuple[_Face, ...]
 
 
-def _unit(x: FloatArray) -> FloatArray:
-    return cast(FloatArray, x / np.linalg.norm(x))
-
-
 def _planar_face(index: int, label: str, corners: FloatArray) -> _Face:
     """A planar face from its polygon (k, 3), counter-clockwise seen from outside (k = 3 or 4)."""
     k = len(corners)
-    normal = _unit(np.cross(corners[1] - corners[0], corners[2] - corners[1]))
+    normal = unit(np.cross(corners[1] - corners[0], corners[2] - corners[1]))
     edges = [corners[(i + 1) % k] - corners[i] for i in range(k)]
     lengths = [float(np.linalg.norm(e)) for e in edges]
     if k == 4:
         longest = int(np.argmax(lengths))  # first of the longest: ties keep the first edge
-        u = _unit(edges[longest])
+        u = unit(edges[longest])
         return _Face(index, label, "rectangle", (max(lengths[:2]), min(lengths[:2])), corners.mean(axis=0), normal, u, np.cross(normal, u))
     base_i = int(np.argmax(lengths))
     base = lengths[base_i]
     area = 0.5 * float(np.linalg.norm(np.cross(edges[0], -edges[2])))
-    u = _unit(edges[base_i])
+    u = unit(edges[base_i])
     v = np.cross(normal, u)
     apex = corners[(base_i + 2) % 3]
     if float(np.dot(apex - corners[base_i], v)) < 0:  # v points from the base to the apex

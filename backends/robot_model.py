@@ -33,6 +33,8 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
+from .frames import axis_angle_matrix
+
 __all__ = [
     "HIRO_BIN_CENTRE",
     "HIRO_FRAMES",
@@ -207,7 +209,7 @@ class UrdfJoint:
         if self.type == "prismatic":
             motion[:3, 3] = self.axis * position
         else:
-            motion[:3, :3] = _axis_angle(self.axis, position)
+            motion[:3, :3] = axis_angle_matrix(self.axis, position)
         result: Matrix4 = self.origin @ motion
         return result
 
@@ -266,14 +268,6 @@ def _rpy_matrix(roll: float, pitch: float, yaw: float) -> npt.NDArray[np.float64
             [-sp, cp * sr, cp * cr],
         ]
     )
-
-
-def _axis_angle(axis: npt.NDArray[np.float64], angle: float) -> npt.NDArray[np.float64]:
-    """Rotation matrix (3x3) of ``angle`` rad about the unit vector ``axis`` (Rodrigues)."""
-    x, y, z = (float(v) for v in axis)
-    k: npt.NDArray[np.float64] = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    rotation: npt.NDArray[np.float64] = np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
-    return rotation
 
 
 def _floats(text: str | None, count: int, default: float, what: str) -> list[float]:

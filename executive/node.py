@@ -1,16 +1,17 @@
 """The base class of clutterbt node types: a py_trees ports behaviour with a clock and a backend.
 
 The lifecycle is py_trees' own (see :class:`py_trees.behaviour.Behaviour`): ``__init__``
-configures only; ``setup(**kwargs)`` receives the run's ``clock``, ``backend`` and event
-``sink`` from the runner; ``initialise()`` starts work (a backend action, say);
+configures only; ``setup(**kwargs)`` receives the run's ``clock``, ``backend``, event
+``sink`` and shared ``resources`` from the runner; ``initialise()`` starts work (a backend action, say);
 ``update()`` polls it and never blocks; ``terminate(new_status)`` cancels it when the
 node is pre-empted (``new_status`` is ``INVALID``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import py_trees
 from py_trees.ports import BehaviourWithPorts
@@ -18,6 +19,9 @@ from py_trees.ports import BehaviourWithPorts
 from .backend import EventSink
 from .clock import Clock
 from .errors import UsageError
+from .resources import RunResources
+
+T = TypeVar("T")
 
 
 class SetupError(UsageError):
@@ -41,15 +45,18 @@ class Node(BehaviourWithPorts):
         self._backend: Any = None
         self._sink: EventSink | None = None
         self._artifacts: Path | None = None
+        self._resources: RunResources | None = None
+        self._own_resources = False
         self._artifact_count = 0
         self.path = f"/{name}"
 
     def setup(self, **kwargs: Any) -> None:
-        """Take the run's ``clock``, ``backend``, ``sink`` and ``artifacts`` folder (each optional) from the runner."""
+        """Take the run's ``clock``, ``backend``, ``sink``, ``artifacts`` folder and ``resources`` (each optional) from the runner."""
         self._clock = kwargs.get("clock", self._clock)
         self._backend = kwargs.get("backend", self._backend)
         self._sink = kwargs.get("sink", self._sink)
         self._artifacts = kwargs.get("artifacts", self._artifacts)
+        self._resources = kwargs.get("resources", self._resources)
 
     @property
     def clock(self) -> Clock:
@@ -69,6 +76,24 @@ class Node(BehaviourWithPorts):
     def has_backend(self) -> bool:
         """Whether the run has a backend."""
         return self._backend is not None
+
+    def shared(self, key: str, factory: Callable[[], T]) -> T:
+        """The run's resource ``key`` (:class:`~.resources.RunResources`), made by ``factory()`` on the run's first request.
+
+        Outside a run (a node set up without ``resources``) the node keeps a private set, closed at
+        its ``shutdown``.
+        """
+        if self._resources is None:
+            self._resources = RunResources()
+            self._own_resources = True
+        return self._resources.get(key, factory)
+
+    def shutdown(self) -> None:
+        """Close the resources this node made for itself outside a run (a run's own are the runner's to close)."""
+        if self._own_resources and self._resources is not None:
+            self._resources.close()
+            self._resources = None
+            self._own_resources = False
 
     def emit(self, event: str, **fields: Any) -> None:
         """Report an event to the run log (a no-op outside a logged run)."""

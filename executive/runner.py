@@ -30,6 +30,7 @@ from .clock import Clock, VirtualClock, WallClock
 from .errors import UsageError
 from .render import RenderError, dot_available, render_to
 from .report import report_failed, write_report
+from .resources import RunResources
 from .runlog import EventLog, summarise
 from .treeview import ShapeNode, text_tree
 
@@ -139,6 +140,7 @@ class Runner:
         self.actions: dict[str, int] = {}
         self._stop_reason: str | None = None
         self._is_setup = False
+        self.resources = RunResources()
         self.on_tick: Callable[[int, dict[str, str]], None] | None = None
 
     # -- lifecycle ---------------------------------------------------------------------
@@ -152,7 +154,7 @@ class Runner:
         if self.backend is not None:
             self.backend.attach_event_sink(self.log)
         artifacts = self.settings.out_dir / "artifacts" if self.settings.out_dir is not None else None
-        self.built.tree.setup(clock=self.clock, backend=self.backend, sink=self.log, artifacts=artifacts)
+        self.built.tree.setup(clock=self.clock, backend=self.backend, sink=self.log, artifacts=artifacts, resources=self.resources)
         self._is_setup = True
 
     def request_stop(self, reason: str) -> None:
@@ -239,9 +241,9 @@ class Runner:
         return result
 
     def _shutdown_nodes(self) -> None:
-        """Let every node release what it holds (py_trees' ``shutdown``: planning scenes' pybullet clients).
+        """Let every node release what it holds (py_trees' ``shutdown``), then close the run's shared resources.
 
-        A node failing to shut down is logged as a ``warning`` event; the others still shut down.
+        A node or resource failing to shut down is logged as a ``warning`` event; the others still shut down.
         """
         if not self._is_setup:
             return
@@ -250,6 +252,8 @@ class Runner:
                 behaviour.shutdown()
             except Exception as error:  # noqa: BLE001 - one node's failure must not keep the others' resources or lose the log
                 self.log.emit("warning", node=path, message=f"shutdown failed: {type(error).__name__}: {error}")
+        for problem in self.resources.close():
+            self.log.emit("warning", message=problem)
 
     def _loop(self, start_clock: float) -> tuple[str, str]:
         period = self.settings.tick_period

@@ -30,6 +30,7 @@ from .load import LoadedTree, load_tree
 from .nodes import parse_status
 from .registry import NodeRegistry
 from .resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
+from .resources import RunResources
 from .runner import DEFAULT_TICK_PERIOD, Runner, RunResult, RunSettings
 from .spec import NodeKind, RunConfig, TreeSpec
 
@@ -94,7 +95,8 @@ class NodeHarness:
         self.built: BuiltTree = build_tree(LoadedTree(spec, resolved, self.registry, Path("<test>")))
         self.backend = backend
         self.clock: Clock = backend if backend is not None else (clock or VirtualClock())
-        self.built.tree.setup(clock=self.clock, backend=backend)
+        self.resources = RunResources()
+        self.built.tree.setup(clock=self.clock, backend=backend, resources=self.resources)
         self.ticks = 0
 
     @property
@@ -115,6 +117,17 @@ class NodeHarness:
         """Pre-empt the node as a parent would (``terminate(INVALID)``)."""
         self.node.stop(Status.INVALID)
 
+    def close(self) -> None:
+        """Shut the node down and close the resources it shared (a planning scene); idempotent."""
+        self.node.shutdown()
+        self.resources.close()
+
+    def __enter__(self) -> NodeHarness:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def outputs(self) -> dict[str, Any]:
         """What the node wrote, by output port."""
         storage = py_trees.blackboard.Blackboard.storage
@@ -132,11 +145,11 @@ def tick_node(
     max_ticks: int = 10_000,
 ) -> NodeResult:
     """Tick one node until it stops running (or ``max_ticks``) and report what it did."""
-    harness = NodeHarness(node_type, inputs, backend=backend, clock=clock, registry=registry)
-    status = Status.RUNNING
-    while status is Status.RUNNING and harness.ticks < max_ticks:
-        status = harness.tick(dt)
-    return NodeResult(status, harness.ticks, harness.outputs(), harness.node.feedback_message)
+    with NodeHarness(node_type, inputs, backend=backend, clock=clock, registry=registry) as harness:
+        status = Status.RUNNING
+        while status is Status.RUNNING and harness.ticks < max_ticks:
+            status = harness.tick(dt)
+        return NodeResult(status, harness.ticks, harness.outputs(), harness.node.feedback_message)
 
 
 def mock(pattern: str, *statuses: str | Status, delay: float = 0.0, outputs: Mapping[str, Any] | None = None) -> MockRule:

@@ -15,6 +15,7 @@ params:
   max_lifts: {type: int, default: 20, description: "lift attempts before giving up (paper: 20)"}
   max_cycles: {type: int, default: 31, description: "perceive-act cycles at most: max_sweeps + max_lifts + 1"}
 blackboard:
+  aside_spots: []
   sweeps: 0
   lifts: 0
   done: false
@@ -35,7 +36,7 @@ root:
               name: Cycle
               memory: true
               children:
-                - Perceive: {scene: "{scene}"}
+                - Perceive: {camera: head, scene: "{scene}"}
                 - selector:
                     name: LiftElseSweep
                     memory: true
@@ -47,7 +48,7 @@ root:
                             - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
                             - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
                             - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
-                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
+                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}"}}
                       - sequence:
                           name: TrySweep
                           memory: true

@@ -11,6 +11,7 @@ params:
   max_lifts: {type: int, default: 20, description: "lift attempts before giving up (paper: 20)"}
   max_cycles: {type: int, default: 25, description: "perceive-act cycles at most"}
 blackboard:
+  aside_spots: []
   lifts: 0
   done: false
   gave_up: false
@@ -30,7 +31,7 @@ root:
               name: Cycle
               memory: true
               children:
-                - Perceive: {scene: "{scene}"}
+                - Perceive: {camera: head, scene: "{scene}"}
                 - selector:
                     name: LiftOrGiveUp
                     memory: true
@@ -50,13 +51,13 @@ root:
                                       memory: true
                                       children:
                                         - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
-                                        - subtree: {file: lift_and_verify, name: LiftTheTarget, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}"}}
+                                        - subtree: {file: lift_and_verify, name: LiftTheTarget, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}"}}
                                   - sequence:
                                       name: RemoveOne
                                       memory: true
                                       children:
-                                        - SelectLiftable: {scene: "{scene}", candidate: "{liftable}"}
-                                        - subtree: {file: lift_and_verify, name: LiftMostLiftable, ports: {scene: "{scene}", candidate: "{liftable}", target: $target, done: "{done}"}}
+                                        - SelectLiftable: {arm: right, scene: "{scene}", candidate: "{liftable}"}
+                                        - subtree: {file: lift_and_verify, name: LiftMostLiftable, ports: {scene: "{scene}", candidate: "{liftable}", target: $target, done: "{done}", aside_spots: "{aside_spots}"}}
                       - sequence:
                           name: OutOfLifts
                           memory: true

@@ -10,6 +10,7 @@ ports:
   candidate: {direction: in, description: "the object to lift"}
   target: {direction: in, type: dict, description: "{model: id, colour: name}"}
   done: {direction: out, type: bool, description: "true when the target is held"}
+  aside_spots: {direction: inout, type: list, required: false, default: [], description: "spots [x, y, z] used by earlier put-asides (world, m): not reused"}
 root:
   selector:
     name: LiftOrRecover
@@ -20,10 +21,10 @@ root:
           memory: true
           children:
             - Set: {name: NotYet, value: false, output: "{done}"}
-            - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}", clear: "{clear}"}
+            - PlanSuction: {arm: right, scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}", clear: "{clear}"}
             - ExecuteTrajectory: {name: Approach, arm: right, trajectory: "{approach}"}
             - ExecuteTrajectory: {name: Descend, arm: right, trajectory: "{descend}"}
-            - Suction: {name: VacuumOn, vacuum: true}
+            - SetSuction: {name: VacuumOn, vacuum: true}
             - ExecuteTrajectory: {name: LiftALittle, arm: right, trajectory: "{lift}"}
             - CheckSeal: {pressure_kpa: "{pressure}"}
             - ExecuteTrajectory: {name: RiseClear, arm: right, trajectory: "{clear}"}
@@ -35,15 +36,15 @@ root:
                       name: Keep
                       memory: true
                       children:
-                        - VerifyHeld: {target: "{target}", candidate: "{candidate}", probability: "{verified_p}"}
+                        - VerifyHeld: {arm: right, camera: head, look_at: [0.70, -0.05, 0.05], target: "{target}", candidate: "{candidate}", probability: "{verified_p}"}
                         - Set: {name: TargetHeld, value: true, output: "{done}"}
                   - sequence:
                       name: PutAside
                       memory: true
                       children:
-                        - PlanPlaceAside: {scene: "{scene}", candidate: "{candidate}", transfer: "{transfer}", retreat: "{retreat}"}
+                        - PlanPlaceAside: {arm: right, used_spots: "{aside_spots}", used_spots_out: "{aside_spots}", scene: "{scene}", candidate: "{candidate}", transfer: "{transfer}", retreat: "{retreat}"}
                         - ExecuteTrajectory: {name: Transfer, arm: right, trajectory: "{transfer}"}
-                        - Suction: {name: Release, vacuum: false}
+                        - SetSuction: {name: Release, vacuum: false}
                         - Wait: {name: LetGo, duration: 0.4}
                         - ExecuteTrajectory: {name: Retreat, arm: right, trajectory: "{retreat}"}
                   - sequence:
@@ -51,7 +52,7 @@ root:
                       memory: true
                       children:
                         - Log: {message: "no spot to put the object aside: dropping it back into the bin", level: warning}
-                        - Suction: {name: DropIt, vacuum: false}
+                        - SetSuction: {name: DropIt, vacuum: false}
                         - Wait: {name: LetItFall, duration: 0.4}
             - PlanHome: {name: PlanRightHome, arm: right, trajectory: "{home}"}
             - ExecuteTrajectory: {name: RightHome, arm: right, trajectory: "{home}"}
@@ -59,7 +60,7 @@ root:
           name: Recover
           memory: true
           children:
-            - Suction: {name: VacuumOff, vacuum: false}
+            - SetSuction: {name: VacuumOff, vacuum: false}
             - PlanHome: {name: PlanRecoverHome, arm: right, trajectory: "{recover}"}
             - ExecuteTrajectory: {name: RecoverHome, arm: right, trajectory: "{recover}"}
             - Failure: {message: "lift failed: see the first failure above"}

@@ -9,6 +9,8 @@ description: >
 params:
   target: {type: dict, default: {model: 1}, description: "object model id and optional colour"}
   threshold: {type: float, default: 0.5, description: "least P(target) to try the lift"}
+blackboard:
+  aside_spots: []
 run:
   tick_period: 0.05
   max_duration: 120
@@ -17,12 +19,12 @@ root:
     name: LiftOnce
     memory: true
     children:
-      - Perceive: {scene: "{scene}"}
+      - Perceive: {camera: head, scene: "{scene}"}
       - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p}"}
-      - PlanSuction: {scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}", clear: "{clear}"}
+      - PlanSuction: {arm: right, scene: "{scene}", candidate: "{candidate}", approach: "{approach}", descend: "{descend}", lift: "{lift}", clear: "{clear}"}
       - ExecuteTrajectory: {name: Approach, arm: right, trajectory: "{approach}"}
       - ExecuteTrajectory: {name: Descend, arm: right, trajectory: "{descend}"}
-      - Suction: {name: SuctionOn, vacuum: true}
+      - SetSuction: {name: SuctionOn, vacuum: true}
       - ExecuteTrajectory: {name: Lift, arm: right, trajectory: "{lift}"}
       - CheckSeal: {pressure_kpa: "{pressure}"}
       - ExecuteTrajectory: {name: RiseClear, arm: right, trajectory: "{clear}"}
@@ -30,14 +32,14 @@ root:
           name: KeepOrPutAside
           memory: true
           children:
-            - VerifyHeld: {target: $target, candidate: "{candidate}", probability: "{verified_p}"}
+            - VerifyHeld: {arm: right, camera: head, look_at: [0.70, -0.05, 0.05], target: $target, candidate: "{candidate}", probability: "{verified_p}"}
             - sequence:
                 name: PutAside
                 memory: true
                 children:
-                  - PlanPlaceAside: {scene: "{scene}", candidate: "{candidate}", transfer: "{transfer}", retreat: "{retreat}"}
+                  - PlanPlaceAside: {arm: right, used_spots: "{aside_spots}", used_spots_out: "{aside_spots}", scene: "{scene}", candidate: "{candidate}", transfer: "{transfer}", retreat: "{retreat}"}
                   - ExecuteTrajectory: {name: Transfer, arm: right, trajectory: "{transfer}"}
-                  - Suction: {name: Release, vacuum: false}
+                  - SetSuction: {name: Release, vacuum: false}
                   - Wait: {duration: 0.5}
                   - ExecuteTrajectory: {name: Retreat, arm: right, trajectory: "{retreat}"}
                   - PlanHome: {arm: right, trajectory: "{home}"}

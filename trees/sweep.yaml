@@ -15,7 +15,7 @@ root:
           name: Sweep
           memory: true
           children:
-            - PlanSweep: {scene: "{scene}", criterion: "{criterion}", approach: "{approach}", enter: "{enter}", sweep: "{sweep}", retreat: "{retreat}"}
+            - PlanSweep: {arm: left, scene: "{scene}", criterion: "{criterion}", approach: "{approach}", enter: "{enter}", sweep: "{sweep}", retreat: "{retreat}"}
             - ExecuteTrajectory: {name: Approach, arm: left, trajectory: "{approach}"}
             - ExecuteTrajectory: {name: Enter, arm: left, trajectory: "{enter}"}
             - ExecuteTrajectory: {name: Push, arm: left, trajectory: "{sweep}"}

@@ -12,12 +12,12 @@ root:
     name: SweepOnce
     memory: true
     children:
-      - Perceive: {scene: "{scene}"}
-      - PlanSweep: {scene: "{scene}", criterion: $criterion, approach: "{approach}", enter: "{enter}", sweep: "{sweep}", retreat: "{retreat}"}
+      - Perceive: {camera: head, scene: "{scene}"}
+      - PlanSweep: {arm: left, scene: "{scene}", criterion: $criterion, approach: "{approach}", enter: "{enter}", sweep: "{sweep}", retreat: "{retreat}"}
       - ExecuteTrajectory: {name: Approach, arm: left, trajectory: "{approach}"}
       - ExecuteTrajectory: {name: Enter, arm: left, trajectory: "{enter}"}
       - ExecuteTrajectory: {name: Sweep, arm: left, trajectory: "{sweep}"}
       - ExecuteTrajectory: {name: Retreat, arm: left, trajectory: "{retreat}"}
       - PlanHome: {arm: left, trajectory: "{home}"}
       - ExecuteTrajectory: {name: GoHome, arm: left, trajectory: "{home}"}
-      - Perceive: {name: PerceiveAgain, scene: "{after}"}
+      - Perceive: {name: PerceiveAgain, camera: head, scene: "{after}"}

@@ -39,6 +39,7 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
+from ..frames import yaw_quaternion
 from ..table_objects import TableObjectModel
 from ..workspace import TABLE, TableGeometry
 
@@ -271,10 +272,6 @@ def _visual_shape(model: TableObjectModel, rgb: RGB, cache: ShapeCache) -> int:
     return cache.visual[key]
 
 
-def _yaw_quaternion(yaw: float) -> list[float]:
-    return [0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)]
-
-
 def create_table_object(
     cache: ShapeCache,
     model: TableObjectModel,
@@ -305,7 +302,7 @@ def create_table_object(
         baseCollisionShapeIndex=shapes[0],
         baseVisualShapeIndex=_visual_shape(model, rgb or model.colour_rgb, cache),
         basePosition=[xy[0], xy[1], z],
-        baseOrientation=_yaw_quaternion(yaw),
+        baseOrientation=yaw_quaternion(yaw),
         baseInertialFramePosition=com.tolist(),
         linkMasses=[EXTRA_LINK_MASS] * extra,
         linkCollisionShapeIndices=shapes[1:],
@@ -366,7 +363,7 @@ def create_box(client_id: int, size: tuple[float, float, float], xy: tuple[float
         baseCollisionShapeIndex=collision,
         baseVisualShapeIndex=visual,
         basePosition=[xy[0], xy[1], z],
-        baseOrientation=_yaw_quaternion(yaw),
+        baseOrientation=yaw_quaternion(yaw),
         baseInertialFramePosition=centre,
         useMaximalCoordinates=True,
         flags=p.URDF_ENABLE_SLEEPING,

@@ -9,6 +9,7 @@ prints the result's table and writes its figures (keys documented in docs/benchm
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
@@ -45,6 +46,11 @@ class Benchmark(Protocol):
     def run(self, args: argparse.Namespace) -> BenchResult:
         """Measure; ``args.seed`` is set (default 0)."""
         ...
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the OS has one, else the machine's count)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 def median(values: Sequence[float]) -> float:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import sys
 from importlib import metadata
@@ -13,7 +12,7 @@ from typing import Any
 
 from rich.console import Console
 
-from ..bench.base import Benchmark
+from ..bench.base import Benchmark, available_cpus
 from ..errors import UsageError
 from ..parse import suggest
 from ..registry import BENCHMARKS_GROUP, load_entry_point, plugins
@@ -71,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     figures: dict[str, Any] = {
         "benchmark": benchmark.name,
         "seed": bench_args.seed,
-        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": _cpus()},
+        "machine": {"python": platform.python_version(), "platform": platform.platform(), "cpus": available_cpus()},
         **result.figures,
     }
     if bench_args.json:
@@ -79,7 +78,3 @@ def run(args: argparse.Namespace) -> int:
         bench_args.json.write_text(json.dumps(figures, indent=2) + "\n", encoding="utf-8")
         print(f"wrote {bench_args.json}", file=sys.stderr)
     return 0
-
-
-def _cpus() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

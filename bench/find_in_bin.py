@@ -1,0 +1,734 @@
+"""``clutterbt bench find-in-bin``: paper A's Tables II-IV (Sec. IV-C) in the sim, whole search-and-lift episodes.
+
+**Uses the sim oracle.** This is a benchmark, not a skill: it imports
+:mod:`clutterbt.backends.sim.oracle` (inside :func:`run_episode`, when it runs) to CHOOSE the
+target (a seeded random block of the scene; with ``--hidden-target`` only among blocks the head
+camera sees nothing of at the start) and to SCORE the end (the body the suction holds is a block of
+the target's model and colour). The tree itself never sees the oracle: it gets the target only as
+``{model, colour}``, like a user's request.
+
+An episode: the bin scene of a seed (``create({"world": "bin", "seed": s})``), the target chosen,
+then the tree ``find_in_bin`` (policy ``proposed``) or ``find_in_bin_simple`` (policy ``simple``)
+run on that backend by the executive's :class:`~clutterbt.executive.runner.Runner` until it ends
+or ``--max-sim-s`` of sim time pass. Each episode runs in its own spawned worker process task (one
+pybullet client and one EGL renderer per process); with ``--workers 1`` episodes run in this
+process (the tests do that).
+
+Per episode the worker measures the wall time of the run split by stage, exclusively (a nested
+region's time counts to the inner stage only, see :class:`StageClock`):
+
+- ``physics``: ``SimBackend.advance`` (the runner's clock steps; trajectories execute in it);
+- ``perception``: camera captures (render + noise model), ``estimate_scene`` in ``Perceive``,
+  ``identify_held`` / ``verify_held`` in ``VerifyHeld``;
+- ``planning``: the ``update`` of PlanSuction, PlanSweep, PlanPlaceAside, PlanHome, SelectLiftable
+  and VerifyHeld's view planning (``_plan_views``), including each node's first-use planning scene;
+- ``executive``: the rest of the run (ticking, blackboard, run log, reports).
+
+JSON keys: docs/benchmarks.md, section "find-in-bin".
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import math
+import random
+import time
+from collections import Counter
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any, Literal, TypeAlias, TypeVar
+
+from clutterbt.executive.bench.base import BenchResult, available_cpus, median, progress_bar
+from clutterbt.executive.errors import UsageError
+from rich.table import Table
+
+__all__ = [
+    "BENCHMARK",
+    "GOALS",
+    "PAPER",
+    "STAGES",
+    "Config",
+    "EpisodeRecord",
+    "EpisodeTask",
+    "FindInBinBench",
+    "PaperRow",
+    "StageClock",
+    "aggregate",
+    "choose_target",
+    "configs_for",
+    "run_episode",
+    "wilson_interval",
+]
+
+Policy: TypeAlias = Literal["proposed", "simple"]
+Stage: TypeAlias = Literal["perception", "planning", "physics", "executive"]
+F = TypeVar("F", bound=Callable[..., Any])
+
+STAGES: tuple[Stage, ...] = ("perception", "planning", "physics", "executive")
+"""The wall-time stages of an episode, in table order."""
+TREES: dict[str, str] = {"proposed": "find_in_bin", "simple": "find_in_bin_simple"}
+"""The shipped tree each policy runs."""
+TABLES: tuple[str, ...] = ("II", "III", "IV")
+THRESHOLDS_III: tuple[float, ...] = (0.9, 0.5, 0.3)
+SEED_BUDGET_PER_EPISODE = 50
+"""With ``--hidden-target``, seeds tried per episode wanted before giving up (most scenes hide some block)."""
+
+GOAL_SUCCESS = 0.95
+GOAL_ACTIONS = 3.5
+GOAL_REALTIME = 20.0
+GOALS: dict[str, str] = {
+    "proposed": f"success >= {GOAL_SUCCESS:g} with <= {GOAL_ACTIONS:g} actions (sweeps + lifts)",
+    "criterion2": f"success within 10 sweeps >= {GOAL_SUCCESS:g}",
+    "realtime": f"episode >= {GOAL_REALTIME:g}x faster than sim time (realtime_factor)",
+}
+"""The project's goals, printed beside the figures (not enforced)."""
+
+
+@dataclass(frozen=True)
+class PaperRow:
+    """One row of paper A's Tables II-IV: mean sweeps or actions, mean time (s), success rate."""
+
+    table: str
+    label: str
+    success: float
+    time_s: float
+    sweeps: float | None = None
+    actions: float | None = None
+
+
+PAPER: dict[str, PaperRow] = {
+    "II/criterion1": PaperRow("II", "Criterion 1", 0.71, 71.28, sweeps=3.6),
+    "II/criterion2": PaperRow("II", "Criterion 2", 0.76, 45.51, sweeps=3.7),
+    "III/0.9": PaperRow("III", "0.9", 0.71, 66.08),
+    "III/0.5": PaperRow("III", "0.5", 0.58, 59.68),
+    "III/0.3": PaperRow("III", "0.3", 0.35, 43.12),
+    "IV/proposed": PaperRow("IV", "Proposed", 0.67, 70.13, actions=4.2),
+    "IV/simple": PaperRow("IV", "Simple", 0.59, 185.10, actions=11.8),
+}
+"""Paper A's figures (ten rounds each), by table and row."""
+
+
+# -- configurations (pure) -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Config:
+    """One policy of a run: a tree and its parameters.
+
+    Attributes:
+        name: the key under ``policies`` in the JSON.
+        policy: ``proposed`` (find_in_bin) or ``simple`` (find_in_bin_simple).
+        criterion: sweep criterion, 1 or 2 (proposed only).
+        threshold: least P(target) to lift the target candidate.
+        hidden_target: choose the target among blocks invisible to the head camera at the start.
+        paper: the key of the paper row shown beside it (:data:`PAPER`), or None.
+    """
+
+    name: str
+    policy: Policy
+    criterion: int = 2
+    threshold: float = 0.9
+    hidden_target: bool = False
+    paper: str | None = None
+
+
+def configs_for(
+    table: str | None, policy: Policy = "proposed", criterion: int = 2, threshold: float = 0.9, hidden_target: bool = False
+) -> list[Config]:
+    """The policies of one run: a paper table's comparison, or (``table`` None) the one configuration given.
+
+    II: criterion 1 vs 2, hidden targets, proposed policy at ``threshold``. III: thresholds 0.9, 0.5,
+    0.3, proposed at ``criterion``. IV: proposed vs simple at ``criterion`` and ``threshold``. II
+    always hides the target (the paper's setting); III and IV hide it when ``hidden_target``.
+    """
+    if table == "II":
+        return [Config(f"criterion{c}", "proposed", c, threshold, True, f"II/criterion{c}") for c in (1, 2)]
+    if table == "III":
+        return [Config(f"threshold{t:g}", "proposed", criterion, t, hidden_target, f"III/{t:g}") for t in THRESHOLDS_III]
+    if table == "IV":
+        return [Config(p, p, criterion, threshold, hidden_target, f"IV/{p}") for p in ("proposed", "simple")]
+    if table is not None:
+        raise UsageError(f"unknown table '{table}': use {', '.join(TABLES)}")
+    paper: str | None = f"IV/{policy}"
+    if hidden_target and policy == "proposed":
+        paper = f"II/criterion{criterion}"
+    elif policy == "proposed" and (criterion != 2 or threshold != 0.9):
+        paper = f"III/{threshold:g}" if criterion == 2 and f"III/{threshold:g}" in PAPER else None
+    return [Config(policy, policy, criterion, threshold, hidden_target, paper)]
+
+
+def choose_target(blocks: Sequence[tuple[int, int, str]], seed: int, fractions: Mapping[int, float] | None = None) -> tuple[int, int, str] | None:
+    """A seeded random block of ``blocks`` (body id, model id, colour); None when there is none to choose.
+
+    With ``fractions`` (body -> visible fraction in the head camera) only blocks with fraction 0 are
+    candidates (a hidden target). The same seed and blocks give the same choice in every process.
+    """
+    candidates = [b for b in blocks if fractions is None or fractions.get(b[0], 1.0) <= 0.0]
+    if not candidates:
+        return None
+    return random.Random(seed).choice(candidates)
+
+
+# -- aggregation (pure) ----------------------------------------------------------------------
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval (low, high) of a success rate (``z`` 1.96: 95 %); (0, 1) for n = 0."""
+    if n <= 0:
+        return (0.0, 1.0)
+    rate = successes / n
+    denominator = 1.0 + z * z / n
+    centre = (rate + z * z / (2 * n)) / denominator
+    half = z * math.sqrt(rate * (1.0 - rate) / n + z * z / (4 * n * n)) / denominator
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass
+class EpisodeRecord:
+    """What one episode did (JSON: ``policies.<name>.episodes``; ``stages_s`` only feeds ``stages``).
+
+    Attributes:
+        seed: the scene's seed.
+        target: ``{"model": id, "colour": name}``.
+        outcome: ``success`` (the suction holds a block of the target's model and colour at the end) or ``failure``.
+        reason: how the run ended (the runner's outcome and reason, e.g. ``SUCCESS: ...``, ``TIMEOUT: ...``).
+        sweeps: sweeps the tree counted (its ``/sweeps`` counter; 0 for the simple policy).
+        lifts: lift attempts the tree counted (``/lifts``).
+        sim_s: sim time of the run, s.
+        wall_s: wall time of the run, s (scene building and scoring not included).
+        stages_s: wall seconds per stage (:data:`STAGES`), summing to ``wall_s``.
+        held: what the suction holds at the end, by the oracle: ``{"model": id, "colour": name}``
+            for a block, None for nothing (tells a wrong verification from a search that gave up).
+        coasted_s: sim time the robot moved through free space without physics steps, s
+            (:mod:`clutterbt.backends.sim.coast`).
+    """
+
+    seed: int
+    target: dict[str, Any]
+    outcome: str
+    reason: str
+    sweeps: int
+    lifts: int
+    sim_s: float
+    wall_s: float
+    stages_s: dict[str, float] = field(default_factory=dict)
+    held: dict[str, Any] | None = None
+    coasted_s: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        """Whether the right block was held at the end."""
+        return self.outcome == "success"
+
+    def to_json(self) -> dict[str, Any]:
+        """The record as the JSON lists it (no stage split)."""
+        out = asdict(self)
+        del out["stages_s"]
+        out["sim_s"], out["wall_s"], out["coasted_s"] = round(self.sim_s, 3), round(self.wall_s, 3), round(self.coasted_s, 3)
+        return out
+
+
+FAILURE_KINDS: dict[str, str] = {
+    "wrong_block": "the tree ended SUCCESS holding another block (verification accepted it)",
+    "sweeps_used_up": "gave up after max_sweeps sweeps (no candidate reached the threshold)",
+    "lifts_used_up": "gave up after max_lifts lift attempts",
+    "gave_up": "gave up otherwise (nothing left to lift or sweep)",
+    "timeout": "the run's sim-time budget ran out",
+    "other": "any other ending (an error, an interrupt)",
+}
+"""Why a failed episode failed, by key (JSON ``policies.<name>.failures``)."""
+
+MAX_SWEEPS, MAX_LIFTS = 10, 20
+"""The trees' default limits (``max_sweeps``, ``max_lifts``), which the benchmark does not change."""
+
+
+def failure_kind(record: EpisodeRecord) -> str | None:
+    """The :data:`FAILURE_KINDS` key of a failed episode; None for a success."""
+    if record.success:
+        return None
+    if record.reason.startswith("SUCCESS"):
+        return "wrong_block"
+    if record.reason.startswith("TIMEOUT"):
+        return "timeout"
+    if "gave up" in record.reason:
+        if record.sweeps >= MAX_SWEEPS:
+            return "sweeps_used_up"
+        if record.lifts >= MAX_LIFTS:
+            return "lifts_used_up"
+        return "gave_up"
+    return "other"
+
+
+def _mean(values: Sequence[float]) -> float | None:
+    return round(sum(values) / len(values), 3) if values else None
+
+
+def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
+    """A policy's figures from its episodes (JSON ``policies.<name>``).
+
+    ``mean_sweeps``, ``mean_actions`` and ``mean_sim_time_s`` are over the successful episodes (as
+    the paper's averages exclude failed rounds); ``all_episodes`` has the same means over every
+    episode. ``stages`` is each stage's share of the summed wall time. ``realtime_factor`` is the
+    median of sim time / wall time per episode; ``coasted_share`` the share of the summed sim time
+    the robot coasted (free-space motion without physics steps); ``failures`` counts the failed
+    episodes by :func:`failure_kind`.
+    """
+    n = len(records)
+    wins = [r for r in records if r.success]
+    low, high = wilson_interval(len(wins), n)
+    total_wall = sum(r.wall_s for r in records)
+    total_sim = sum(r.sim_s for r in records)
+    stages = {s: round(sum(r.stages_s.get(s, 0.0) for r in records) / total_wall, 4) if total_wall > 0 else None for s in STAGES}
+    factors = [r.sim_s / r.wall_s for r in records if r.wall_s > 0]
+    return {
+        "episodes_run": n,
+        "successes": len(wins),
+        "success_rate": round(len(wins) / n, 4) if n else None,
+        "success_ci95": [round(low, 4), round(high, 4)],
+        "success_within_10_sweeps": round(sum(r.sweeps <= 10 for r in wins) / n, 4) if n else None,
+        "mean_sweeps": _mean([r.sweeps for r in wins]),
+        "mean_actions": _mean([r.sweeps + r.lifts for r in wins]),
+        "mean_sim_time_s": _mean([r.sim_s for r in wins]),
+        "all_episodes": {
+            "mean_sweeps": _mean([r.sweeps for r in records]),
+            "mean_actions": _mean([r.sweeps + r.lifts for r in records]),
+            "mean_sim_time_s": _mean([r.sim_s for r in records]),
+        },
+        "wall_s_per_episode": _mean([r.wall_s for r in records]),
+        "realtime_factor": round(median(factors), 4) if factors else None,
+        "coasted_share": round(sum(r.coasted_s for r in records) / total_sim, 4) if total_sim > 0 else None,
+        "failures": dict(Counter(kind for r in records if (kind := failure_kind(r)) is not None).most_common()),
+        "stages": stages,
+        "episodes": [r.to_json() for r in records],
+    }
+
+
+def goal_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """One line per goal that applies to a policy of the run: the goal, our figure, met or not."""
+    notes: list[str] = []
+    for config in configs:
+        figures = policies[config.name]
+        rate, actions, factor = figures["success_rate"], figures["mean_actions"], figures["realtime_factor"]
+        if config.policy == "proposed":
+            met = rate is not None and actions is not None and rate >= GOAL_SUCCESS and actions <= GOAL_ACTIONS
+            notes.append(f"goal {config.name}: {GOALS['proposed']}: {rate} with {actions} -> {'met' if met else 'not met'}")
+            if config.criterion == 2:
+                within = figures["success_within_10_sweeps"]
+                met = within is not None and within >= GOAL_SUCCESS
+                notes.append(f"goal {config.name}: {GOALS['criterion2']}: {within} -> {'met' if met else 'not met'}")
+        met = factor is not None and factor >= GOAL_REALTIME
+        notes.append(f"goal {config.name}: {GOALS['realtime']}: {factor}x -> {'met' if met else 'not met'}")
+    return notes
+
+
+# -- timing stages (in the worker) -----------------------------------------------------------
+
+
+class StageClock:
+    """Exclusive wall time per stage: time goes to the innermost open region, else to ``executive``.
+
+    Regions nest (VerifyHeld's view planning captures a frame: that capture counts as perception,
+    not planning), so the stages sum to the wall time between :meth:`start` and :meth:`stop`.
+    """
+
+    def __init__(self, now: Callable[[], float] = time.perf_counter) -> None:
+        self._now = now
+        self._stack: list[Stage] = []
+        self._mark = 0.0
+        self.seconds: dict[Stage, float] = dict.fromkeys(STAGES, 0.0)
+
+    def _charge(self) -> None:
+        now = self._now()
+        self.seconds[self._stack[-1] if self._stack else "executive"] += now - self._mark
+        self._mark = now
+
+    def start(self) -> None:
+        """Zero every stage and start counting (the time until a region opens is the executive's)."""
+        self.seconds = dict.fromkeys(STAGES, 0.0)
+        self._stack.clear()
+        self._mark = self._now()
+
+    def stop(self) -> dict[Stage, float]:
+        """Charge the time since the last mark; the seconds per stage."""
+        self._charge()
+        return dict(self.seconds)
+
+    def wrap(self, stage: Stage, function: F) -> F:
+        """``function`` with its wall time charged to ``stage`` (exclusive of nested regions)."""
+
+        @functools.wraps(function)
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            self._charge()
+            self._stack.append(stage)
+            try:
+                return function(*args, **kwargs)
+            finally:
+                self._charge()
+                self._stack.pop()
+
+        return timed  # type: ignore[return-value]
+
+
+def _stage_targets() -> list[tuple[Any, str, Stage]]:
+    """(owner, attribute, stage) of every function the stage split wraps (modules imported here: heavy)."""
+    from clutterbt.backends.sim.backend import SimBackend  # noqa: PLC0415 - heavy: imported when run
+    from clutterbt.backends.sim.camera import SimCamera  # noqa: PLC0415
+    from clutterbt.skills.core.nodes import motion as motion_nodes  # noqa: PLC0415
+    from clutterbt.skills.find_in_bin.handling import present  # noqa: PLC0415
+    from clutterbt.skills.find_in_bin.nodes import handling as planning_nodes  # noqa: PLC0415
+    from clutterbt.skills.find_in_bin.nodes import perception as perception_nodes  # noqa: PLC0415
+    from clutterbt.skills.find_in_bin.perception import held  # noqa: PLC0415
+
+    planners = ("PlanSuction", "PlanSweep", "PlanPlaceAside", "SelectLiftable")
+    return [
+        (SimBackend, "advance", "physics"),
+        (SimCamera, "capture", "perception"),
+        # Perceive calls the name bound in its module; VerifyHeld imports held's functions when it runs.
+        (perception_nodes, "estimate_scene", "perception"),
+        (held, "identify_held", "perception"),
+        (held, "verify_held", "perception"),
+        *((getattr(planning_nodes, name), "update", "planning") for name in planners),
+        (motion_nodes.PlanHome, "update", "planning"),
+        # VerifyHeld imports the presentation planner when it runs.
+        (present, "plan_presentation", "planning"),
+    ]
+
+
+@contextmanager
+def timed_stages(clock: StageClock) -> Iterator[StageClock]:
+    """Wrap the stage functions (:func:`_stage_targets`) for the duration; restored afterwards.
+
+    Class attributes are patched, so this is process-wide: fine in a worker that runs one episode
+    at a time, and restored so an in-process run leaves nothing behind.
+    """
+    saved: list[tuple[Any, str, Any]] = []
+    try:
+        for owner, attribute, stage in _stage_targets():
+            original = owner.__dict__[attribute] if isinstance(owner, type) else getattr(owner, attribute)
+            saved.append((owner, attribute, original))
+            setattr(owner, attribute, clock.wrap(stage, original))
+        yield clock
+    finally:
+        for owner, attribute, original in reversed(saved):
+            setattr(owner, attribute, original)
+
+
+# -- one episode (in the worker) -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class EpisodeTask:
+    """What a worker needs to run one episode (picklable for spawned workers).
+
+    Attributes:
+        config: the policy.
+        seed: the scene's seed (it also seeds the target's choice).
+        max_sim_s: the run's sim-time budget, s; None: the tree's ``run.max_duration``.
+        keep_dir: when set, the run folder (events, summary, report.html) goes here.
+        sim_options: more options of the sim backend (``--sim-opt``), as (name, value) pairs.
+    """
+
+    config: Config
+    seed: int
+    max_sim_s: float | None = None
+    keep_dir: str | None = None
+    sim_options: tuple[tuple[str, str], ...] = ()
+
+
+def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
+    """Build the scene, choose the target, run the policy's tree, score it; None when the seed has no target to choose."""
+    import py_trees  # noqa: PLC0415 - heavy: imported when run
+    from clutterbt.backends.sim.factory import create  # noqa: PLC0415
+    from clutterbt.backends.sim.oracle import SimOracle  # noqa: PLC0415 - benchmark-only ground truth
+    from clutterbt.executive.build import build_tree  # noqa: PLC0415
+    from clutterbt.executive.load import load_tree  # noqa: PLC0415
+    from clutterbt.executive.runner import DEFAULT_TICK_PERIOD, Runner, RunSettings  # noqa: PLC0415
+
+    config = task.config
+    backend = create({**dict(task.sim_options), "world": "bin", "seed": task.seed})
+    try:
+        with SimOracle(backend) as oracle:
+            blocks = [(o.body_id, int(o.model), o.colour) for o in oracle.objects if o.kind == "block"]
+            # Only render the visibility when it matters: it is a segmentation render plus one per block.
+            fractions = oracle.visibility("head") if config.hidden_target else None
+            chosen = choose_target(blocks, task.seed, fractions)
+            if chosen is None:
+                return None
+            target = {"model": chosen[1], "colour": chosen[2]}
+            params: dict[str, Any] = {"target": target, "threshold": config.threshold}
+            if config.policy == "proposed":
+                params["criterion"] = config.criterion
+            loaded = load_tree(TREES[config.policy], params=params)
+            run_config = loaded.resolved.run
+            out_dir = Path(task.keep_dir) / f"{config.name}-seed{task.seed}" if task.keep_dir is not None else None
+            settings = RunSettings(
+                tick_period=run_config.tick_period or DEFAULT_TICK_PERIOD,
+                max_duration=task.max_sim_s if task.max_sim_s is not None else run_config.max_duration,
+                out_dir=out_dir,
+                render=out_dir is not None,
+            )
+            runner = Runner(build_tree(loaded), backend=backend, settings=settings)
+            clock = StageClock()
+            start_sim = backend.now()
+            with timed_stages(clock):
+                clock.start()
+                result = runner.run()
+                stages = clock.stop()
+            storage = py_trees.blackboard.Blackboard.storage
+            held_body = backend.suction_attached()
+            held_object = next((o for o in oracle.objects if o.body_id == held_body), None)
+            success = (
+                held_object is not None
+                and held_object.kind == "block"
+                and int(held_object.model) == target["model"]
+                and held_object.colour == target["colour"]
+            )
+            return EpisodeRecord(
+                seed=task.seed,
+                target=target,
+                outcome="success" if success else "failure",
+                reason=f"{result.outcome}: {result.reason}",
+                sweeps=int(storage.get("/sweeps", 0)),
+                lifts=int(storage.get("/lifts", 0)),
+                sim_s=float(backend.now() - start_sim),
+                wall_s=float(sum(stages.values())),
+                stages_s={str(s): float(v) for s, v in stages.items()},
+                held={"model": int(held_object.model), "colour": held_object.colour}
+                if held_object is not None and held_object.kind == "block"
+                else None,
+                coasted_s=float(backend.info().get("coasted_s", 0.0)),
+            )
+    finally:
+        backend.close()
+
+
+# -- scheduling ------------------------------------------------------------------------------
+
+
+def collect(
+    configs: Sequence[Config],
+    seed: int,
+    episodes: int,
+    workers: int,
+    max_sim_s: float | None = None,
+    keep_dir: str | None = None,
+    episode: Callable[[EpisodeTask], EpisodeRecord | None] = run_episode,
+    sim_options: tuple[tuple[str, str], ...] = (),
+) -> tuple[dict[str, list[EpisodeRecord]], list[int], list[int]]:
+    """Run every policy on the first ``episodes`` usable seeds from ``seed``; (records by policy, seeds used, seeds skipped).
+
+    Every policy runs on the same seeds (so the same targets). A seed is skipped when it has no
+    target to choose (``--hidden-target`` and no hidden block); skipped seeds are replaced by the
+    next ones, round by round, until enough are used or the seed budget is spent. Records are in
+    seed order whatever the workers' finishing order, so a run is reproducible.
+    """
+    hidden = any(c.hidden_target for c in configs)
+    budget = episodes * (SEED_BUDGET_PER_EPISODE if hidden else 1)
+    by_seed: dict[int, dict[str, EpisodeRecord | None]] = {}
+    used: list[int] = []
+    skipped: list[int] = []
+    next_seed = seed
+    # One process per episode (max_tasks_per_child=1): a fresh pybullet client and EGL renderer each
+    # time, and no state (blackboard, patched stage timers, planner caches) carried between episodes.
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), max_tasks_per_child=1) if workers > 1 else None
+    try:
+        with progress_bar(
+            f"find-in-bin: {len(configs)} polic{'y' if len(configs) == 1 else 'ies'} x {episodes} episodes", episodes * len(configs)
+        ) as advance:
+            while len(used) < episodes and next_seed < seed + budget:
+                wanted = min(episodes - len(used), seed + budget - next_seed)
+                seeds = list(range(next_seed, next_seed + wanted))
+                next_seed += wanted
+                tasks = [EpisodeTask(c, s, max_sim_s, keep_dir, sim_options) for s in seeds for c in configs]
+                for task, record in _run_tasks(tasks, pool, episode):
+                    by_seed.setdefault(task.seed, {})[task.config.name] = record
+                    if record is not None:
+                        advance(1)
+                for s in seeds:
+                    # The target depends on the seed and the hidden flag only: all policies agree.
+                    (used if all(r is not None for r in by_seed[s].values()) else skipped).append(s)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    records = {c.name: [r for s in used if (r := by_seed[s][c.name]) is not None] for c in configs}
+    return records, used, skipped
+
+
+def _run_tasks(
+    tasks: Sequence[EpisodeTask], pool: ProcessPoolExecutor | None, episode: Callable[[EpisodeTask], EpisodeRecord | None]
+) -> Iterator[tuple[EpisodeTask, EpisodeRecord | None]]:
+    """Each task's record as it finishes: in ``pool`` (one episode per process task), else here."""
+    if pool is None:
+        for task in tasks:
+            yield task, episode(task)
+        return
+    futures: dict[Future[EpisodeRecord | None], EpisodeTask] = {pool.submit(episode, task): task for task in tasks}
+    for future in as_completed(futures):
+        yield futures[future], future.result()
+
+
+# -- the benchmark ---------------------------------------------------------------------------
+
+
+def _fmt(value: float | None, digits: int = 2, unit: str = "") -> str:
+    return "-" if value is None else f"{value:.{digits}f}{unit}"
+
+
+def _table(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]], title: str) -> Table:
+    """Ours per policy, the paper's row (dimmed) under it; the stage split goes in the notes (the table must fit 80 columns)."""
+    table = Table(title=title)
+    for column in ("policy", "n", "success [95% CI]", "sweeps", "actions", "sim s", "wall s", "RT"):
+        table.add_column(column, justify="right")
+    for config in configs:
+        f = policies[config.name]
+        low, high = f["success_ci95"]
+        table.add_row(
+            config.name,
+            str(f["episodes_run"]),
+            f"{_fmt(f['success_rate'])} [{low:.2f}, {high:.2f}]",
+            _fmt(f["mean_sweeps"], 1),
+            _fmt(f["mean_actions"], 1),
+            _fmt(f["mean_sim_time_s"], 1),
+            _fmt(f["wall_s_per_episode"], 1),
+            _fmt(f["realtime_factor"], 2, "x"),
+        )
+        paper = PAPER.get(config.paper) if config.paper is not None else None
+        if paper is not None:
+            table.add_row(
+                f"paper {paper.table} {paper.label}",
+                "10",
+                f"{paper.success:.2f}",
+                _fmt(paper.sweeps, 1),
+                _fmt(paper.actions, 1),
+                f"{paper.time_s:.2f}",
+                "",
+                "",
+                style="dim",
+            )
+    return table
+
+
+def stage_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """One line per policy: each stage's share of the run's wall time."""
+    lines = []
+    for config in configs:
+        shares = policies[config.name]["stages"]
+        parts = [f"{s} {shares[s] * 100:.0f} %" if shares[s] is not None else f"{s} -" for s in STAGES]
+        coasted = policies[config.name].get("coasted_share")
+        tail = f"; coasted {coasted * 100:.0f} % of the sim time" if coasted is not None else ""
+        lines.append(f"wall split {config.name}: " + ", ".join(parts) + tail)
+        failures = policies[config.name].get("failures") or {}
+        if failures:
+            lines.append(f"failures {config.name}: " + ", ".join(f"{n} {kind.replace('_', ' ')}" for kind, n in failures.items()))
+    return lines
+
+
+class FindInBinBench:
+    """The benchmark object named by the ``clutterbt.benchmarks`` entry point ``find-in-bin``."""
+
+    name = "find-in-bin"
+    help = "paper A Tables II-IV in the sim: whole find-the-target episodes (success, sweeps, actions, time), proposed vs simple"
+
+    def configure(self, parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("--policy", choices=tuple(TREES), default="proposed", help="proposed (find_in_bin) or simple (find_in_bin_simple)")
+        parser.add_argument("--criterion", type=int, choices=(1, 2), default=2, help="sweep criterion of the proposed policy (default 2)")
+        parser.add_argument("--threshold", type=float, default=0.9, help="least P(target) to lift it (default 0.9)")
+        parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (default 10; each takes 1-3 min of wall time)")
+        parser.add_argument(
+            "--workers", type=int, default=None, help="worker processes, one episode per task (default: the CPUs; 1: in this process)"
+        )
+        parser.add_argument(
+            "--hidden-target", action="store_true", help="choose the target among blocks the head camera sees nothing of at the start"
+        )
+        parser.add_argument(
+            "--table", choices=TABLES, default=None, help="run a whole comparison of paper A: II criteria, III thresholds, IV strategies"
+        )
+        parser.add_argument("--keep-runs", type=Path, default=None, metavar="DIR", help="keep each episode's run folder (report.html) under DIR")
+        parser.add_argument("--max-sim-s", type=float, default=None, help="sim-time budget per episode, s (default: the tree's, 1800)")
+        parser.add_argument(
+            "--sim-opt",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="an option of the sim backend for every episode, e.g. freeze_far=true (repeatable; world and seed are the benchmark's)",
+        )
+
+    def run(self, args: argparse.Namespace) -> BenchResult:
+        if not 0.0 <= args.threshold <= 1.0:
+            raise UsageError(f"--threshold {args.threshold:g}: expected a probability in [0, 1]")
+        if args.episodes < 1:
+            raise UsageError(f"--episodes {args.episodes}: expected at least 1")
+        if args.max_sim_s is not None and not args.max_sim_s > 0:
+            raise UsageError(f"--max-sim-s {args.max_sim_s:g}: expected a positive number of seconds")
+        workers = max(1, args.workers if args.workers is not None else available_cpus())
+        configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target)
+        keep = str(args.keep_runs) if args.keep_runs is not None else None
+        sim_options = _sim_options(args.sim_opt)
+        start = time.perf_counter()
+        records, used, skipped = collect(configs, args.seed, args.episodes, workers, args.max_sim_s, keep, sim_options=sim_options)
+        elapsed = time.perf_counter() - start
+        policies = {c.name: {**aggregate(records[c.name]), "config": _config_json(c)} for c in configs}
+        figures: dict[str, Any] = {
+            "table": args.table,
+            "episodes_wanted": args.episodes,
+            "seeds_used": used,
+            "seeds_skipped": skipped,
+            "max_sim_s": args.max_sim_s,
+            "sim_options": dict(sim_options),
+            "workers": workers,
+            "policies": policies,
+            "paper": {c.name: asdict(PAPER[c.paper]) for c in configs if c.paper is not None},
+            "goals": GOALS,
+            "wall_s": round(elapsed, 2),
+        }
+        what = f"Table {args.table}" if args.table else f"policy {configs[0].name}"
+        title = f"find-in-bin: {what}, {len(used)} episode(s) per policy (paper's figures dimmed below ours)"
+        notes = [
+            f"seeds {', '.join(map(str, used)) or 'none'}"
+            + (f"; skipped (no hidden block): {len(skipped)}" if skipped else "")
+            + f"; {workers} worker(s), {elapsed:.0f} s.",
+            "success: the suction holds a block of the target's model and colour at the end (sim oracle). "
+            "sweeps, actions, sim time: means over successful episodes (the paper excludes failed rounds); "
+            "sim time = the paper's execution time. stages: shares of the run's wall time.",
+            *stage_notes(configs, policies),
+            *goal_notes(configs, policies),
+        ]
+        if len(used) < args.episodes:
+            notes.append(f"only {len(used)} of {args.episodes} episodes: the seed budget ran out (too few scenes with a hidden block)")
+        return BenchResult(figures, _table(configs, policies, title), notes)
+
+
+def _sim_options(items: Sequence[str]) -> tuple[tuple[str, str], ...]:
+    """``--sim-opt KEY=VALUE`` items, checked by the sim backend's own option parser (a bad one is a usage error)."""
+    if not items:
+        return ()
+    from clutterbt.backends.sim.factory import parse_options  # noqa: PLC0415 - loads pybullet: only when options are given
+
+    pairs: list[tuple[str, str]] = []
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--sim-opt {item!r}: expected KEY=VALUE")
+        if key.strip() in ("world", "seed"):
+            raise UsageError(f"--sim-opt {key.strip()}: the benchmark sets it (use --seed)")
+        pairs.append((key.strip(), value.strip()))
+    try:
+        parse_options(dict(pairs))
+    except ValueError as error:
+        raise UsageError(f"--sim-opt: {error}") from error
+    return tuple(pairs)
+
+
+def _config_json(config: Config) -> dict[str, Any]:
+    out = asdict(config)
+    out["tree"] = TREES[config.policy]
+    return out
+
+
+BENCHMARK = FindInBinBench()
+"""The object the ``clutterbt.benchmarks`` entry point ``find-in-bin`` names."""

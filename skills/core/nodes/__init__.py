@@ -1,0 +1,1 @@
+"""Node bases (:mod:`.base`) and the node types every robot task uses (:mod:`.motion`, :mod:`.suction`)."""

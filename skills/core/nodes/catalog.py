@@ -1,0 +1,15 @@
+"""The ``clutterbt.nodes`` entry point of the shared node types (``core``)."""
+
+from __future__ import annotations
+
+from clutterbt.executive.registry import NodeRegistry
+from clutterbt.skills.core.nodes.motion import ExecuteTrajectory, PlanHome
+from clutterbt.skills.core.nodes.suction import CheckSeal, SetSuction
+
+__all__ = ["register"]
+
+
+def register(registry: NodeRegistry) -> None:
+    """Register the task-independent robot node types: arm motion and suction."""
+    for node in (ExecuteTrajectory, PlanHome, SetSuction, CheckSeal):
+        registry.register(node)

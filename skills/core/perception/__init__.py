@@ -1,0 +1,1 @@
+"""Perception primitives both papers' pipelines use: small vector helpers (:mod:`.vec`)."""
