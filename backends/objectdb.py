@@ -4,8 +4,9 @@ The database is data (``objects/blocks.yaml``); this module loads and validates 
 perception and the simulation need from the *same* file:
 
 - :func:`load_blocks` -> :class:`ObjectDatabase` (surface models, object models, colours).
-- :func:`surface_object_probability`: P(O_m, S_m) of Eq. 4, and
-  :func:`surface_pair_object_probability`: P(O_m, S_m^i, S_m^j) of Eq. 5.
+- :func:`face_adjacency`: which faces of an object model touch (what Eq. 5's pair term counts over;
+  the probabilities of Eq. 4-5 themselves are identification's:
+  :mod:`clutterbt.skills.find_in_bin.perception.priors`).
 - :func:`mesh`: a closed, outward-oriented triangle mesh of an object's solid, in metres, in the
   object frame (origin at the centre of mass), each triangle labelled with its surface id (or face).
 - :func:`face_frames`: per face, its centre, outward normal and in-plane axes, in the same frame.
@@ -21,7 +22,7 @@ Virtual models: a cylindrical surface is sometimes seen as two planes. Each virt
 one of those planes (a rectangle spanning 90 degrees of arc: (length, diameter / sqrt 2), sorted), and
 each virtual object model is its real object with the cylindrical face replaced by two such planes.
 Virtual models are counted like real ones in P(O_m, S_m) (they are models the scene can match); a
-probability over object models is turned into one over real objects by :func:`fold_virtual`.
+probability over object models is turned into one over real objects by identification's ``fold_virtual``.
 
 Pure Python (numpy, yaml); no pybullet. Nothing here mutates its inputs.
 """
@@ -30,8 +31,7 @@ from __future__ import annotations
 
 import importlib.resources
 import math
-from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -56,12 +56,9 @@ __all__ = [
     "SurfaceModel",
     "face_adjacency",
     "face_frames",
-    "fold_virtual",
     "load_blocks",
     "mesh",
     "mesh_volume_centroid",
-    "surface_object_probability",
-    "surface_pair_object_probability",
 ]
 
 FloatArray: TypeAlias = NDArray[np.float64]
@@ -884,60 +881,3 @@ def face_adjacency(db: ObjectDatabase, object_id: int) -> frozenset[tuple[int, i
             if ra == rb or (ra, rb) in real_adjacent:
                 pairs.add((a, b))
     return frozenset(pairs)
-
-
-# --------------------------------------------------------------------------------------------------
-# Probabilities of Eq. 4 and Eq. 5
-
-
-def surface_object_probability(db: ObjectDatabase) -> dict[tuple[int, int], float]:
-    """P(O_m, S_m) of Eq. 4: the probability that model surface S_m belongs to model object O_m.
-
-    "The number of that surface in the model object divided by the number of that surface over all
-    model objects", counted over every object model, real and virtual (a virtual model is a way the
-    scene can look, so it competes for the surfaces it has, e.g. the circles of a cylinder).
-
-    Returns:
-        {(object_id, surface_id): probability}, only non-zero entries; for every surface id that
-        occurs on some model the probabilities sum to 1 over objects.
-    """
-    counts = Counter((o.id, f) for o in db.objects.values() for f in o.faces)
-    totals = Counter(f for o in db.objects.values() for f in o.faces)
-    return {(oid, sid): n / totals[sid] for (oid, sid), n in sorted(counts.items())}
-
-
-def surface_pair_object_probability(db: ObjectDatabase) -> dict[tuple[int, int, int], float]:
-    """P(O_m, S_m^i, S_m^j) of Eq. 5, for ordered pairs of adjacent faces.
-
-    For object O_m, count the ordered pairs (a, b) of distinct adjacent faces (:func:`face_adjacency`)
-    with surface(a) = S^i and surface(b) = S^j; divide by the same count over all object models (real
-    and virtual). Ordered: (i, j) and (j, i) are both present with the same value; i = j occurs when
-    two adjacent faces share a surface model (two sides of a cube).
-
-    Returns:
-        {(object_id, surface_i, surface_j): probability}, only non-zero entries; for every (i, j)
-        that occurs the probabilities sum to 1 over objects.
-    """
-    counts: Counter[tuple[int, int, int]] = Counter()
-    for o in db.objects.values():
-        for a, b in face_adjacency(db, o.id):
-            counts[(o.id, o.faces[a], o.faces[b])] += 1
-            counts[(o.id, o.faces[b], o.faces[a])] += 1
-    totals: Counter[tuple[int, int]] = Counter()
-    for (_, i, j), n in counts.items():
-        totals[(i, j)] += n
-    return {key: n / totals[key[1:]] for key, n in sorted(counts.items())}
-
-
-def fold_virtual(db: ObjectDatabase, probabilities: Mapping[int, float] | Iterable[tuple[int, float]]) -> dict[int, float]:
-    """Turn probabilities over object models into probabilities over real objects.
-
-    A virtual model's probability is added to the real object it stands for (both describe the same
-    physical block). Input: {object_id: p} (or (object_id, p) pairs); output {real object_id: p}.
-    """
-    items = probabilities.items() if isinstance(probabilities, Mapping) else probabilities
-    folded: dict[int, float] = {}
-    for oid, p in items:
-        real = db.real_object_id(oid)
-        folded[real] = folded.get(real, 0.0) + p
-    return folded

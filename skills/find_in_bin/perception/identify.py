@@ -40,7 +40,7 @@ Object identity, P(O_m | S_d^1..S_d^n):
   is empty.
 
 Object models are counted real and virtual (as the database's probabilities are); results are
-folded (:func:`~clutterbt.backends.objectdb.fold_virtual`) onto the 7 real objects unless
+folded (:func:`~clutterbt.backends.priors.fold_virtual`) onto the 7 real objects unless
 ``fold=False``. Every returned distribution sums to 1, or is empty.
 
 The ``no_occlusion_aware`` baseline of Sec. III-D treats every surface, occluded or not, with
@@ -57,13 +57,8 @@ from collections import Counter
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Literal, TypeVar, cast
 
-from clutterbt.backends.objectdb import (
-    ObjectDatabase,
-    face_adjacency,
-    fold_virtual,
-    surface_object_probability,
-    surface_pair_object_probability,
-)
+from clutterbt.backends.objectdb import ObjectDatabase, face_adjacency
+from clutterbt.skills.find_in_bin.perception.priors import fold_virtual, surface_object_probability, surface_pair_object_probability
 from clutterbt.skills.find_in_bin.perception.types import ShapeFit, SurfaceKind
 
 __all__ = [
@@ -237,7 +232,7 @@ def object_probabilities_one(surface_probs: Mapping[int, float], db: ObjectDatab
 
     Args:
         surface_probs: {surface model id: P(S_m, S_d)} (Eq. 1-3).
-        db: the object database (P(O_m, S_m) from :func:`objectdb.surface_object_probability`).
+        db: the object database (P(O_m, S_m) from :func:`priors.surface_object_probability`).
         fold: fold virtual object models into their real objects.
 
     Returns:
@@ -296,8 +291,8 @@ def joint_surface_object_probability(db: ObjectDatabase, n: int) -> dict[tuple[i
 
     The number of ordered n-tuples of distinct, pairwise adjacent faces of O_m whose surface models
     are (S^1..S^n), divided by the same number over all object models (real and virtual). Equals
-    :func:`objectdb.surface_object_probability` for n = 1 and
-    :func:`objectdb.surface_pair_object_probability` for n = 2.
+    :func:`priors.surface_object_probability` for n = 1 and
+    :func:`priors.surface_pair_object_probability` for n = 2.
 
     Returns:
         {(object id, surface tuple): P}, non-zero entries only.
@@ -327,7 +322,7 @@ def _back_off(probs: Sequence[Mapping[int, float]], db: ObjectDatabase) -> dict[
 def object_probabilities_two(p1: Mapping[int, float], p2: Mapping[int, float], db: ObjectDatabase, *, fold: bool = True) -> dict[int, float]:
     """P(O_m, S_d^1, S_d^2) of Eq. 5 = gamma sum_i sum_j P(S_m^i, S_d^1) P(S_m^j, S_d^2) P(O_m, S_m^i, S_m^j).
 
-    The pair term is :func:`objectdb.surface_pair_object_probability` (adjacent ordered face pairs).
+    The pair term is :func:`priors.surface_pair_object_probability` (adjacent ordered face pairs).
     When it is zero for every model, backs off to the product of the two Eq. 4 distributions
     (module docstring). Returns {object id: P} summing to 1, or {}.
     """
@@ -346,7 +341,7 @@ def object_probabilities(probs: Sequence[Mapping[int, float]], db: ObjectDatabas
         probs: per detected surface of the object, {surface model id: P(S_m, S_d)}; empty ones
             (nothing fits) are left out.
         db: the object database.
-        fold: fold virtual object models into their real objects (:func:`objectdb.fold_virtual`).
+        fold: fold virtual object models into their real objects (:func:`priors.fold_virtual`).
 
     Returns:
         {object id: P}, summing to 1; {} when no surface has a distribution. Falls back to the

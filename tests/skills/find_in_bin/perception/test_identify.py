@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from clutterbt.backends.objectdb import ObjectDatabase, load_blocks, surface_object_probability, surface_pair_object_probability
+from clutterbt.backends.objectdb import ObjectDatabase, load_blocks
 from clutterbt.skills.find_in_bin.perception.identify import (
     joint_surface_object_probability,
     no_occlusion_aware_surface_probabilities,
@@ -19,6 +19,7 @@ from clutterbt.skills.find_in_bin.perception.identify import (
     surface_probabilities,
     unoccluded_surface_probabilities,
 )
+from clutterbt.skills.find_in_bin.perception.priors import surface_object_probability, surface_pair_object_probability
 from clutterbt.skills.find_in_bin.perception.types import ShapeFit
 
 
