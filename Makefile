@@ -32,6 +32,7 @@ pytest: venv
 
 docs: venv
 	$(BIN)/clutterbt nodes --markdown -o docs/nodes.md
+	$(BIN)/clutterbt architecture --dot docs/architecture.dot --svg docs/architecture.svg
 
 venv: system $(STAMP)
 
