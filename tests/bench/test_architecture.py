@@ -41,7 +41,11 @@ def _tree(tmp_path: Path, files: dict[str, str]) -> Path:
     ("file", "text", "rule"),
     [
         ("executive/runner.py", "from clutterbt.skills.core import nodes\n", "the executive knows nothing of robots"),
-        ("skills/core/base.py", "from clutterbt.backends.sim.backend import SimBackend\n", "only the evaluation layer may import a backend implementation"),
+        (
+            "skills/core/base.py",
+            "from clutterbt.backends.sim.backend import SimBackend\n",
+            "only the evaluation layer may import a backend implementation",
+        ),
         ("skills/core/base.py", "from clutterbt.skills.find_in_bin import nodes\n", "the shared core knows neither paper's package"),
         ("skills/find_in_bin/x.py", "import clutterbt.skills.clear_then_grasp.y\n", "one paper's skills do not import the other's"),
         ("backends/types.py", "from clutterbt.backends.sim import oracle\n", "only the evaluation layer may import a backend implementation"),
