@@ -65,6 +65,8 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from ..camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH
+from ..driver.clock import StepClock
+from ..driver.devicelog import DeviceLog
 from ..objectdb import ObjectDatabase, ObjectModel, load_blocks
 from ..protocols import Arm, Camera, Gripper, Suction
 from ..robot_model import RobotModel, hiro_model, mico2_model
@@ -77,7 +79,7 @@ from .depth_noise import DepthNoiseModel
 from .freeze import Freezer
 from .gripper import SimGripper
 from .render import Renderer
-from .robot import BASE_LINK, DeviceLog, SimClock, SimRobot
+from .robot import BASE_LINK, SimRobot
 from .settle import Settler
 from .suction import SimSuction
 
@@ -192,7 +194,7 @@ class SimBackend:
         self,
         options: SimOptions,
         client_id: int,
-        clock: SimClock,
+        clock: StepClock,
         log: DeviceLog,
         renderer: Renderer,
         scene: Any,
@@ -256,7 +258,7 @@ class SimBackend:
                     client, seed=options.seed, target=options.target, obstacles=options.obstacles, interfering=options.interfering, physics=None
                 )
                 model = mico2_model()
-            clock = SimClock(dt)
+            clock = StepClock(dt)
             log = DeviceLog(clock.now)
             robot = SimRobot.load(client, model, clock.now)
             # Resetting the robot's joints to home wakes the settled scene for the first two steps

@@ -26,14 +26,18 @@ The finger pads get :data:`PAD_FRICTION` (rubber pads) so a squeezed cup or bott
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
+from ..driver.action import Action
+from ..driver.clock import StepClock
+from ..driver.devicelog import DeviceLog
 from ..robot_model import MICO2_FINGER_JOINTS
 from ..types import ActionStatus
-from .robot import DeviceLog, SimClock, SimRobot
+from .robot import SimRobot
 
 __all__ = [
     "FINGER_SPEED",
@@ -77,43 +81,22 @@ PAD_FRICTION = 1.0
 """Lateral friction coefficient of the finger links (pybullet combines it with the object's by product)."""
 
 
-class GripperAction:
-    """The handle of one open() or close() (:class:`clutterbt.backends.protocols.ActionHandle`)."""
+class GripperAction(Action):
+    """The handle of one open() or close() (:class:`clutterbt.backends.protocols.ActionHandle`).
 
-    def __init__(self, gripper: SimGripper, what: str, start_width: float, goal_width: float) -> None:
-        self._gripper = gripper
+    Its progress is the fraction of the way from the start opening to the goal (fully open, or closed).
+    """
+
+    def __init__(self, on_cancel: Callable[[GripperAction], None], what: str, start_width: float, goal_width: float) -> None:
+        super().__init__(on_cancel)
         self.what = what
         self._start = start_width
         self._goal = goal_width
-        self._width = start_width
-        self._status = ActionStatus.RUNNING
-        self._reason = ""
 
-    def status(self) -> ActionStatus:
-        """Where the action is now."""
-        return self._status
-
-    @property
-    def reason(self) -> str:
-        """Why it ended (empty while running and after a success)."""
-        return self._reason
-
-    def cancel(self) -> None:
-        """Stop the fingers where they are (CANCELLED); idempotent."""
-        if self._status is ActionStatus.RUNNING:
-            self._gripper._cancel(self)
-
-    def progress(self) -> float:
-        """Fraction of the way from the start opening to the goal (fully open, or closed), 0 to 1."""
-        if self._status is ActionStatus.SUCCEEDED:
-            return 1.0
+    def set_width(self, width: float) -> None:
+        """The opening is ``width`` m now."""
         span = self._goal - self._start
-        if abs(span) < 1e-9:
-            return 0.0
-        return float(min(1.0, max(0.0, (self._width - self._start) / span)))
-
-    def _finish(self, status: ActionStatus, reason: str = "") -> None:
-        self._status, self._reason = status, reason
+        self.set_progress(0.0 if abs(span) < 1e-9 else (width - self._start) / span)
 
     def __repr__(self) -> str:
         return f"GripperAction({self.what}, {self._status.value}, reason={self._reason!r})"
@@ -129,7 +112,7 @@ class SimGripper:
         device: the device name in events and faults.
     """
 
-    def __init__(self, robot: SimRobot, clock: SimClock, log: DeviceLog, device: str = "gripper") -> None:
+    def __init__(self, robot: SimRobot, clock: StepClock, log: DeviceLog, device: str = "gripper") -> None:
         self._robot = robot
         self._client = robot.client_id
         self._clock = clock
@@ -192,7 +175,7 @@ class SimGripper:
         if action is None:
             return
         q, _ = self._robot.measure(self._indices)
-        action._width = float(q.sum())
+        action.set_width(float(q.sum()))
         steps = self._clock.steps - self._start_step
         self._history[steps % self._window] = q
         elapsed = steps * self._clock.dt
@@ -221,7 +204,7 @@ class SimGripper:
         self._log.command(self._device, what)
         if self._action is not None:
             self._end(self._action, ActionStatus.CANCELLED, "superseded by a new gripper command")
-        action = GripperAction(self, what, self.width(), goal)
+        action = GripperAction(self._cancel, what, self.width(), goal)
         self._action = action
         self._start_step = self._clock.steps
         self._closed = what == "close"
@@ -241,7 +224,7 @@ class SimGripper:
         self._robot.command_indices(self._indices, [GRIP_FORCE, GRIP_FORCE], np.asarray(positions, dtype=np.float64), np.zeros(2))
 
     def _end(self, action: GripperAction, status: ActionStatus, reason: str = "", **fields: str) -> None:
-        action._finish(status, reason)
+        action.finish(status, reason)
         if self._action is action:
             self._action = None
         self._log.result(self._device, action.what, status.value, reason or fields.get("note", ""))

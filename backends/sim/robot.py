@@ -2,7 +2,9 @@
 
 :class:`SimRobot` is the simulated robot's body: the arms (:mod:`.arm`), the suction nozzle
 (:mod:`.suction`) and the gripper (:mod:`.gripper`) drive it, the backend steps the physics.
-:class:`DeviceLog` is where those devices report their commands, results and faults.
+Those devices report their commands, results and faults to the driver kit's
+:class:`~clutterbt.backends.driver.devicelog.DeviceLog`, and step on its
+:class:`~clutterbt.backends.driver.clock.StepClock`.
 Every pybullet call names the client (``physicsClientId``); nothing here is global.
 
 Frames and units: the world frame of :mod:`clutterbt.backends.workspace` (z up, metres); poses
@@ -34,7 +36,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pybullet as p
@@ -42,12 +43,9 @@ from numpy.typing import NDArray
 
 from ..frames import matrix_to_quaternion, pose_matrix
 from ..robot_model import RobotModel, parse_urdf
-from ..types import Fault, JointState
+from ..types import JointState
 
-if TYPE_CHECKING:
-    from clutterbt.executive.backend import EventSink
-
-__all__ = ["BASE_LINK", "POSITION_GAIN", "VELOCITY_GAIN", "DeviceLog", "SimClock", "SimRobot"]
+__all__ = ["BASE_LINK", "POSITION_GAIN", "VELOCITY_GAIN", "SimRobot"]
 
 POSITION_GAIN = 0.5
 """pybullet ``positionGain`` k_p of every joint motor (dimensionless; pybullet's default is 0.1)."""
@@ -59,76 +57,6 @@ BASE_LINK = -1
 """pybullet's link index of a body's base (the URDF root link)."""
 
 FloatArray = NDArray[np.float64]
-
-
-class SimClock:
-    """The simulation's clock: a count of fixed physics steps of ``dt`` seconds.
-
-    ``now()`` is ``steps * dt`` (not a running sum, so it never drifts); the backend calls
-    :meth:`tick` once per ``stepSimulation``.
-    """
-
-    def __init__(self, dt: float) -> None:
-        if not dt > 0.0:
-            raise ValueError(f"the physics step must be positive, got {dt}")
-        self.dt = dt
-        self.steps = 0
-
-    def now(self) -> float:
-        """Sim time, seconds."""
-        return self.steps * self.dt
-
-    def tick(self) -> None:
-        """One physics step has passed."""
-        self.steps += 1
-
-    def skip(self, steps: int) -> None:
-        """``steps`` steps' time has passed without physics (coasting, see :mod:`.coast`)."""
-        self.steps += steps
-
-
-class DeviceLog:
-    """Collects the faults of a backend's devices and reports events to the attached sink, if any.
-
-    Events (see :class:`clutterbt.executive.backend.EventSink`): ``command`` (a device was asked
-    to do something), ``result`` (how it ended), ``fault`` (something refused or detected); every
-    event has the fields ``device`` and ``what``, results and faults also ``reason``.
-
-    Args:
-        clock: the time of a fault, seconds (the backend's ``now``).
-    """
-
-    def __init__(self, clock: Callable[[], float]) -> None:
-        self._clock = clock
-        self._sink: EventSink | None = None
-        self._faults: list[Fault] = []
-
-    def attach(self, sink: EventSink | None) -> None:
-        """Report to ``sink`` from now on (None: stop reporting)."""
-        self._sink = sink
-
-    def command(self, device: str, what: str, **fields: Any) -> None:
-        """A command was given to ``device``."""
-        if self._sink is not None:
-            self._sink.emit("command", device=device, what=what, **fields)
-
-    def result(self, device: str, what: str, status: str, reason: str = "", **fields: Any) -> None:
-        """A command of ``device`` ended with ``status`` (``succeeded``, ``failed``, ``cancelled``...)."""
-        if self._sink is not None:
-            self._sink.emit("result", device=device, what=what, status=status, reason=reason, **fields)
-
-    def fault(self, device: str, code: str, message: str) -> Fault:
-        """Record a fault of ``device`` (``code`` e.g. ``velocity_limit``) and report it; returns it."""
-        fault = Fault(code=code, message=message, stamp=self._clock(), device=device)
-        self._faults.append(fault)
-        if self._sink is not None:
-            self._sink.emit("fault", device=device, what=code, reason=message)
-        return fault
-
-    def take_faults(self) -> list[Fault]:
-        """The faults since the last call, oldest first (the list is cleared)."""
-        faults, self._faults = self._faults, []
-        return faults
 
 
 class SimRobot:

@@ -62,9 +62,11 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
+from ..driver.clock import StepClock
+from ..driver.devicelog import DeviceLog
 from ..frames import invert, matrix_to_quaternion, pose_matrix
 from ..objectdb import CylinderSolid, ObjectModel, face_frames, mesh
-from .robot import BASE_LINK, DeviceLog, SimClock, SimRobot
+from .robot import BASE_LINK, SimRobot
 
 __all__ = [
     "ALIGNMENT_TOLERANCE_DEG",
@@ -267,7 +269,7 @@ class SimSuction:
     """
 
     def __init__(
-        self, robot: SimRobot, clock: SimClock, log: DeviceLog, blocks: Mapping[int, ObjectModel] | None = None, device: str = "suction"
+        self, robot: SimRobot, clock: StepClock, log: DeviceLog, blocks: Mapping[int, ObjectModel] | None = None, device: str = "suction"
     ) -> None:
         self._robot = robot
         self._client = robot.client_id

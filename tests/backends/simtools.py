@@ -14,11 +14,13 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 from clutterbt.backends import objectdb
+from clutterbt.backends.driver.clock import StepClock
+from clutterbt.backends.driver.devicelog import DeviceLog
 from clutterbt.backends.frames import pose_matrix
 from clutterbt.backends.protocols import ActionHandle, Arm
 from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics
 from clutterbt.backends.sim.backend import SOLVER_ITERATIONS, SimBackend
-from clutterbt.backends.sim.robot import DeviceLog, SimClock, SimRobot
+from clutterbt.backends.sim.robot import SimRobot
 from clutterbt.backends.types import ActionStatus, JointTrajectory
 
 Array = npt.NDArray[np.float64]
@@ -39,15 +41,15 @@ class BareRig:
     """One robot in a bare client: what every device needs (test rigs add their devices as fields)."""
 
     client: int
-    clock: SimClock
+    clock: StepClock
     log: DeviceLog
     robot: SimRobot
 
 
-def load_robot(model: RobotModel) -> tuple[int, SimClock, DeviceLog, SimRobot]:
+def load_robot(model: RobotModel) -> tuple[int, StepClock, DeviceLog, SimRobot]:
     """``model`` loaded at home into a new :func:`bare_client`, with a clock of ``DT`` steps and a device log on it."""
     client = bare_client()
-    clock = SimClock(DT)
+    clock = StepClock(DT)
     log = DeviceLog(clock.now)
     robot = SimRobot.load(client, model, clock.now)
     return client, clock, log, robot

@@ -1,12 +1,14 @@
-"""The simulated arm: trajectory checks (names, start, limits, finite differences), tracking, cancel, blocking.
+"""The simulated arm: the driver kit's checks and playback on pybullet's motors; tracking, cancel, blocking.
 
+The pure parts (validation, sampling, playback, the stopping plan) are specified in
+``tests/backends/driver``; these tests check what the sim adds: motors that track the command, the
+path and goal tolerances against the measured joints, and the kit's behaviour through physics.
 A bare pybullet client with the robot only (no scene, no renderer): each test loads its own robot
 (~20 ms), so tests do not depend on each other.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
@@ -14,18 +16,11 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 import pytest
+from clutterbt.backends.driver.validation import START_TOLERANCE
 from clutterbt.backends.protocols import ActionHandle, Arm
-from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics, hiro_model, mico2_model
+from clutterbt.backends.robot_model import RobotModel, forward_kinematics, hiro_model, mico2_model
 from clutterbt.backends.sim import arm as arm_module
-from clutterbt.backends.sim.arm import (
-    PATH_TOLERANCE,
-    START_TOLERANCE,
-    TRACKING_TOLERANCE,
-    SimArm,
-    TrajectoryRejection,
-    check_trajectory,
-    sample_dense,
-)
+from clutterbt.backends.sim.arm import PATH_TOLERANCE, TRACKING_TOLERANCE, SimArm
 from clutterbt.backends.types import ActionStatus, JointTrajectory
 
 from tests.backends.simtools import DT, BareRig, load_robot, offset_ik, run_until_done, smooth_move
@@ -67,94 +62,6 @@ def mico() -> Iterator[Rig]:
     rig = make_rig(mico2_model())
     yield rig
     p.disconnect(physicsClientId=rig.client)
-
-
-# ----------------------------------------------------------------------------------------------
-# Pure checks
-
-
-def _limits() -> dict[str, JointLimits]:
-    return {n: JointLimits(n, -1.0, 1.0, 0.5, 1.0, 5.0) for n in ("a", "b")}
-
-
-def test_sample_dense_matches_trajectory_sample() -> None:
-    model = hiro_model()
-    names = model.arms["right"].joints
-    q0 = np.array([model.home[n] for n in names])
-    traj = smooth_move(names, q0, q0 + 0.2, model.joint_limits, rate=7.0)
-    times = np.linspace(-0.1, traj.duration + 0.1, 333)
-    positions, velocities = sample_dense(traj, times)
-    for t, q, v in zip(times, positions, velocities, strict=True):
-        q_ref, v_ref = traj.sample(float(t))
-        np.testing.assert_allclose(q, q_ref, atol=1e-12)
-        np.testing.assert_allclose(v, v_ref, atol=1e-12)
-
-
-def test_a_valid_trajectory_is_accepted_and_sampled_at_every_step() -> None:
-    traj = smooth_move(("a", "b"), np.zeros(2), np.array([0.3, -0.2]), _limits())
-    plan = check_trajectory(traj, ("b", "a"), _limits(), np.zeros(2), DT)
-    assert not isinstance(plan, TrajectoryRejection)
-    assert plan.positions.shape == (math.ceil(traj.duration / DT - 1e-9) + 1, 2)
-    np.testing.assert_allclose(plan.positions[-1], [-0.2, 0.3])  # reordered to the arm's order
-
-
-@pytest.mark.parametrize(
-    ("change", "code", "words"),
-    [
-        ("names", "joint_names", ["missing ['b']", "unknown ['c']"]),
-        ("start", "start_mismatch", ["joint a", "waypoint 0", f"start tolerance is {START_TOLERANCE}"]),
-        ("position", "position_limit", ["joint b", "waypoint 1", "upper limit 1.0000 rad"]),
-        ("velocity_array", "velocity_limit", ["joint a", "waypoint 1", "limit 0.5000 rad/s"]),
-        ("acceleration_array", "acceleration_limit", ["joint b", "waypoint 0", "limit 1.0000 rad/s^2"]),
-        ("too_fast", "velocity_limit", ["joint a", "finite differences", "limit 0.5000 rad/s", "between waypoints 0 and 1"]),
-        ("jerky", "acceleration_limit", ["joint a", "finite differences", "limit 1.0000 rad/s^2"]),
-    ],
-)
-def test_an_invalid_trajectory_is_rejected_naming_joint_waypoint_and_limit(change: str, code: str, words: list[str]) -> None:
-    names = ("a", "b")
-    times = np.array([0.0, 1.0, 2.0])
-    positions = np.array([[0.0, 0.0], [0.1, 0.1], [0.2, 0.2]])
-    velocities = np.zeros((3, 2))
-    accelerations = np.zeros((3, 2))
-    measured = np.zeros(2)
-    if change == "names":
-        names = ("a", "c")
-    elif change == "start":
-        measured = np.array([0.05, 0.0])
-    elif change == "position":
-        positions[1, 1] = 1.2
-    elif change == "velocity_array":
-        velocities[1, 0] = 0.6
-    elif change == "acceleration_array":
-        accelerations[0, 1] = -1.2
-    elif change == "too_fast":
-        times = np.array([0.0, 0.5, 1.0])
-        positions[:, 0] = [0.0, 0.6, 0.6]  # 1.2 rad/s average over the first half second
-        velocities[:, 0] = [0.0, 0.0, 0.0]
-    elif change == "jerky":
-        # dense waypoints along a steady 0.3 rad/s line but with zero velocities: the cubic between
-        # every pair of waypoints starts and stops, far beyond the acceleration limit
-        times = np.linspace(0.0, 1.0, 11)
-        positions = np.stack([0.3 * times, np.zeros(11)], axis=1)
-        velocities = np.zeros((11, 2))
-        accelerations = np.zeros((11, 2))
-    traj = JointTrajectory(names, times, positions, velocities, accelerations)
-    result = check_trajectory(traj, ("a", "b"), _limits(), measured, DT)
-    assert isinstance(result, TrajectoryRejection), result
-    assert result.code == code
-    for word in words:
-        assert word in result.message, result.message
-
-
-def test_the_interpolated_path_must_stay_within_the_position_limits() -> None:
-    # waypoints inside the limits, but the cubic overshoots the upper limit between them
-    traj = JointTrajectory(
-        ("a", "b"), np.array([0.0, 2.0, 4.0]), np.array([[0.0, 0.0], [0.99, 0.0], [0.0, 0.0]]), np.array([[0.0, 0.0], [0.4, 0.0], [0.0, 0.0]])
-    )
-    result = check_trajectory(traj, ("a", "b"), _limits(), np.zeros(2), DT)
-    assert isinstance(result, TrajectoryRejection)
-    assert result.code == "position_limit"
-    assert "between waypoints 1 and 2" in result.message
 
 
 # ----------------------------------------------------------------------------------------------
@@ -336,7 +243,7 @@ def test_a_single_waypoint_trajectory_succeeds_in_place(hiro: Rig) -> None:
 
 def test_module_documents_its_tolerances() -> None:
     doc = arm_module.__doc__ or ""
-    for name in ("START_TOLERANCE", "TRACKING_TOLERANCE", "PATH_TOLERANCE", "SETTLE_TIMEOUT", "VELOCITY_MARGIN", "ACCELERATION_MARGIN"):
+    for name in ("TRACKING_TOLERANCE", "PATH_TOLERANCE", "SETTLE_TIMEOUT"):
         assert name in doc
 
 

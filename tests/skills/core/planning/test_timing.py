@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from clutterbt.backends.driver.sampling import sample_dense
+from clutterbt.backends.driver.validation import TrajectoryRejection, check_trajectory
 from clutterbt.backends.robot_model import JointLimits, hiro_model
-from clutterbt.backends.sim.arm import TrajectoryRejection, check_trajectory, sample_dense
 from clutterbt.backends.types import JointTrajectory
 from clutterbt.skills.core.planning.timing import benchmark_timing, time_path
 from numpy.typing import NDArray
