@@ -1,5 +1,6 @@
 """Helpers shared by the simulator tests: a bare physics client, smooth timed moves and a small IK offset.
 
+``smooth_move`` lives in :mod:`tests.backends.moves` (no pybullet) and is re-exported here.
 Imported by the test modules as ``from tests.backends import simtools`` (pytest's importlib mode
 resolves ``tests.backends`` from the root directory as a namespace package).
 """
@@ -18,10 +19,12 @@ from clutterbt.backends.driver.clock import StepClock
 from clutterbt.backends.driver.devicelog import DeviceLog
 from clutterbt.backends.frames import pose_matrix
 from clutterbt.backends.protocols import ActionHandle, Arm
-from clutterbt.backends.robot_model import JointLimits, RobotModel, forward_kinematics
+from clutterbt.backends.robot_model import RobotModel, forward_kinematics
 from clutterbt.backends.sim.backend import SOLVER_ITERATIONS, SimBackend
 from clutterbt.backends.sim.robot import SimRobot
 from clutterbt.backends.types import ActionStatus, JointTrajectory
+
+from tests.backends.moves import smooth_move
 
 Array = npt.NDArray[np.float64]
 DT = 1.0 / 240.0
@@ -62,24 +65,6 @@ def run_until_done(handle: ActionHandle, step: Callable[[], None], timeout: floa
             return
         step()
     raise AssertionError(f"still running after {timeout} s: {handle}")
-
-
-def smooth_move(
-    names: Sequence[str], q0: Array, q1: Array, limits: Mapping[str, JointLimits], scale: float = 0.8, rate: float = 100.0
-) -> JointTrajectory:
-    """A raised-cosine move q0 -> q1 timed so that every joint stays at ``scale`` of its limits."""
-    lims = dict(limits)
-    d = np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float)
-    duration = 0.05
-    for name, dj in zip(names, d, strict=True):
-        duration = max(
-            duration, abs(dj) * math.pi / (2 * scale * lims[name].velocity), math.sqrt(abs(dj) * math.pi**2 / (2 * scale * lims[name].acceleration))
-        )
-    t = np.linspace(0.0, duration, max(2, math.ceil(duration * rate) + 1))
-    s = (1 - np.cos(math.pi * t / duration)) / 2
-    sd = math.pi / (2 * duration) * np.sin(math.pi * t / duration)
-    sdd = math.pi**2 / (2 * duration**2) * np.cos(math.pi * t / duration)
-    return JointTrajectory(tuple(names), t, np.asarray(q0) + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d)
 
 
 def offset_ik(model: RobotModel, q: Mapping[str, float], names: Sequence[str], frame: str, dx: Sequence[float]) -> Array:
