@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from clutterbt.executive.backend import EventSink
 
     from .robot_model import JointLimits, RobotModel
+    from .workspace import Workspace
 
 
 @runtime_checkable
@@ -175,8 +176,12 @@ class RobotBackend(Protocol):
         ...
 
     @property
-    def world(self) -> str:
-        """Which known world it is in: ``bin`` or ``table`` (see :mod:`~.workspace`)."""
+    def workspace(self) -> Workspace:
+        """Its fixed surroundings in the world frame (:class:`~.workspace.Workspace`).
+
+        The table, the container if there is one, fixed obstacles and camera mounts. Perception and
+        planning build from this, never from a world's name; it does not change while the backend runs.
+        """
         ...
 
     def faults(self) -> list[Fault]:

@@ -8,8 +8,9 @@ limits, which a URDF cannot carry in full).
 Frames and units: SI (metres, radians, seconds). A robot's *base frame* is the frame of its URDF root
 link (HIRO: ``WAIST``, the waist mount; MICO2: ``mico_link_base``, the bottom of the base, z up).
 ``RobotModel.base_pose`` places that frame in the world (``world_T_base``, 4x4 homogeneous) of the
-shipped scenes, whose frame is that of ``workspace.py``: z up, the origin on the table top below the
-robot's base, x pointing away from the robot (its front), y to its left.
+shipped scenes, whose frame is that of :mod:`.workspace`: z up, the origin on the table top below the
+robot's base (the shipped workspaces' ``top_z`` is 0), x pointing away from the robot (its front), y
+to its left. The table, the bin and the cameras' mounts are the workspace's (``workspaces/*.yaml``).
 
 Typical use::
 
@@ -36,7 +37,6 @@ import yaml
 from .frames import axis_angle_matrix
 
 __all__ = [
-    "HIRO_BIN_CENTRE",
     "HIRO_FRAMES",
     "HIRO_HEAD_TILT_HOME",
     "HIRO_URDF",
@@ -48,7 +48,6 @@ __all__ = [
     "MICO2_MAX_OPENING",
     "MICO2_URDF",
     "ROBOTS_DIR",
-    "TABLE_HEIGHT",
     "ArmGroup",
     "JointLimits",
     "KinematicTree",
@@ -72,29 +71,22 @@ MICO2_URDF: Path = ROBOTS_DIR / "mico2.urdf"
 LIMITS_YAML: Path = ROBOTS_DIR / "limits.yaml"
 
 # ----------------------------------------------------------------------------------------------
-# The shipped scenes (world frame: z up, origin on the table top below the robot's base, x forward)
+# Where the robots stand in the shipped worlds (world frame: z up, origin on the table top below the
+# robot's base, x forward; the table and the bin are the workspaces', ``workspaces/*.yaml``)
 # ----------------------------------------------------------------------------------------------
 
-TABLE_HEIGHT: float = 0.0
-"""World z of the table top, metres (the world origin is on it)."""
-
-HIRO_WAIST_HEIGHT: float = TABLE_HEIGHT + 0.05
-"""World z of HIRO's waist mount (its base frame), metres: 0.05 m above the table top.
+HIRO_WAIST_HEIGHT: float = 0.05
+"""World z of HIRO's waist mount (its base frame), metres: 0.05 m above the bin world's table top (z = 0).
 
 HIRO's shoulders are 0.37 m above the waist and the reach of arm, hand and nozzle is ~0.7 m: with
 the waist 0.05 m above the table, both tools reach a bin's bottom at 0.45 m in front of the waist
-pointing straight down (to ~0.5 m), and the head camera sees the bin from ~0.8 m, inside the Kinect
-V2's 0.5-4.5 m range. The waist's mount plate (the base link's geometry) stays 2 cm above the table.
+(the bin world's container, ``workspaces/bin.yaml``) pointing straight down (to ~0.5 m), and the
+head camera sees the bin from ~0.8 m, inside the Kinect V2's 0.5-4.5 m range. The waist's mount
+plate (the base link's geometry) stays 2 cm above the table.
 """
 
-HIRO_BIN_CENTRE: tuple[float, float, float] = (0.45, 0.0, TABLE_HEIGHT)
-"""World position (metres) of the bin HIRO searches: 0.45 m in front of the waist, on the table.
-
-The home head pose looks at this point.
-"""
-
-MICO2_BASE_POSITION: tuple[float, float, float] = (0.0, 0.0, TABLE_HEIGHT)
-"""World position (metres) of the MICO2's base frame: standing on the table top, base +x forward.
+MICO2_BASE_POSITION: tuple[float, float, float] = (0.0, 0.0, 0.0)
+"""World position (metres) of the MICO2's base frame: standing on the table world's table top (z = 0), base +x forward.
 
 The base link's geometry touches the table: leave the pair (``mico_link_base``, table) out of
 collision checks, as MoveIt's allowed-collision matrix would.
@@ -483,7 +475,7 @@ _HIRO_LEFT_HOME_DEG = (0.0, -37.0, -130.0, -50.0, 70.0, -48.0)
 
 HIRO_HEAD_TILT_HOME: float = 0.85
 """HEAD_JOINT1 at home, rad (~49 deg down; the camera's bracket adds 20 deg): the optical axis passes
-within 1 deg of ``HIRO_BIN_CENTRE``. HEAD_JOINT0 (pan) and CHEST_JOINT0 (waist) are 0 at home."""
+within 1 deg of the bin world's bin centre on the table ((0.45, 0, 0), ``workspaces/bin.yaml``). HEAD_JOINT0 (pan) and CHEST_JOINT0 (waist) are 0 at home."""
 
 HIRO_FRAMES: tuple[str, ...] = ("head_camera_optical", "suction_tip", "sweep_plate_center")
 """HIRO's frame-only links: no geometry, negligible mass (every other link has both)."""
@@ -496,7 +488,7 @@ def hiro_model() -> RobotModel:
     ``sweep_plate_center``), "waist" (CHEST_JOINT0 -> ``CHEST_JOINT0_Link``), "head"
     (HEAD_JOINT0, HEAD_JOINT1 -> ``head_camera_optical``). Base: ``WAIST`` at
     (0, 0, ``HIRO_WAIST_HEIGHT``) in the world, facing +x. Home: tools pointing down above the
-    table beside the bin, waist 0, head looking down at ``HIRO_BIN_CENTRE`` (see the comments on
+    table beside the bin, waist 0, head looking down at the bin world's bin (see the comments on
     ``_HIRO_RIGHT_HOME_DEG`` and ``HIRO_HEAD_TILT_HOME``).
     """
     tree = parse_urdf(HIRO_URDF)

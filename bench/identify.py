@@ -107,7 +107,9 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"
 
 
 class _Estimate(Protocol):
-    def __call__(self, frame: Any, *, method: str = ..., params: Any = ..., timings: dict[str, float] | None = ...) -> SceneEstimate: ...
+    def __call__(
+        self, frame: Any, *, workspace: Any, method: str = ..., params: Any = ..., timings: dict[str, float] | None = ...
+    ) -> SceneEstimate: ...
 
 
 # -- scoring (pure) ------------------------------------------------------------------------------
@@ -264,7 +266,10 @@ def _scene_cases(seed: int, estimator: _Estimate | None = None) -> list[Case]:
     backend = create({"world": "bin", "seed": seed})
     try:
         frame = backend.cameras["head"].capture()
-        estimates = {row: estimate(frame, method=method, params=PerceptionParams(colour_prior=prior)) for row, (method, prior) in VARIANTS.items()}
+        estimates = {
+            row: estimate(frame, workspace=backend.workspace, method=method, params=PerceptionParams(colour_prior=prior))
+            for row, (method, prior) in VARIANTS.items()
+        }
         with SimOracle(backend) as oracle:
             seg = oracle.segmentation("head")
             fractions = oracle.visibility("head")
@@ -383,29 +388,31 @@ def single_threaded() -> dict[str, str]:
     return out
 
 
-def capture_frames(seed: int, scenes: int) -> list[Any]:
-    """One head-camera frame of the full bin of each of ``scenes`` consecutive seeds."""
+def capture_frames(seed: int, scenes: int) -> tuple[list[Any], Any]:
+    """One head-camera frame of the full bin of each of ``scenes`` consecutive seeds, and the bin world's workspace."""
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415 - heavy: imported when run
 
     frames: list[Any] = []
+    workspace: Any = None
     for k in track(range(scenes), "perceive-speed: capturing frames", scenes):
         backend = create({"world": "bin", "seed": seed + k})
         try:
             frames.append(backend.cameras["head"].capture())
+            workspace = backend.workspace
         finally:
             backend.close()
-    return frames
+    return frames, workspace
 
 
-def time_pipeline(estimate: _Estimate, frames: Sequence[Any], runs: int) -> tuple[list[float], dict[str, list[float]]]:
-    """Wall ms per call and per-stage ms lists over ``runs`` calls cycling through ``frames`` (after one warm-up)."""
-    estimate(frames[0], method="proposed")
+def time_pipeline(estimate: _Estimate, frames: Sequence[Any], workspace: Any, runs: int) -> tuple[list[float], dict[str, list[float]]]:
+    """Wall ms per call and per-stage ms lists over ``runs`` calls cycling through ``frames`` in ``workspace`` (after one warm-up)."""
+    estimate(frames[0], workspace=workspace, method="proposed")
     walls: list[float] = []
     stages: dict[str, list[float]] = {}
     for k in track(range(runs), "perceive-speed: estimate_scene", runs):
         timings: dict[str, float] = {}
         start = time.perf_counter()
-        estimate(frames[k % len(frames)], method="proposed", timings=timings)
+        estimate(frames[k % len(frames)], workspace=workspace, method="proposed", timings=timings)
         walls.append((time.perf_counter() - start) * 1e3)
         for stage, ms in timings.items():
             stages.setdefault(stage, []).append(float(ms))
@@ -417,8 +424,8 @@ def _one_core_run(seed: int, scenes: int, runs: int) -> tuple[list[float], dict[
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     single_threaded()
-    frames = capture_frames(seed, scenes)
-    walls, stages = time_pipeline(_pipeline(), frames, runs)
+    frames, workspace = capture_frames(seed, scenes)
+    walls, stages = time_pipeline(_pipeline(), frames, workspace, runs)
     height, width = frames[0].depth.shape
     return walls, stages, (int(height), int(width))
 

@@ -5,7 +5,7 @@ head-camera frame each, through ``estimate_scene`` (proposed). Everything planne
 :class:`~clutterbt.skills.find_in_bin.perception.types.SceneEstimate` (its cloud as obstacles, its objects as
 targets) and the robot's description, as the skills do at run time.
 
-- **plan**: one :class:`~clutterbt.skills.core.planning.scene.PlanningScene` (``bin``) per frame,
+- **plan**: one :class:`~clutterbt.skills.core.planning.scene.PlanningScene` (the bin world's workspace) per frame,
   obstacles from ``est.cloud``. For every estimated object a pre-grasp pose: the nozzle pointing
   straight down (:func:`~clutterbt.skills.find_in_bin.handling.suction.nozzle_pose` with normal +z), ``PREGRASP_M``
   above the object's top surface (the highest of its surfaces' points; x-y at their centroid). Its goal
@@ -50,6 +50,7 @@ from rich.table import Table
 
 if TYPE_CHECKING:
     from clutterbt.backends.robot_model import RobotModel
+    from clutterbt.backends.workspace import BinGeometry, Workspace
     from clutterbt.skills.core.planning.scene import PlanningScene
     from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
 
@@ -156,21 +157,24 @@ def pregrasp_pose(obj: ObjectEstimate, height_m: float = PREGRASP_M) -> FloatArr
     return nozzle_pose(centre, np.array([0.0, 0.0, 1.0]), 0.0)
 
 
-def capture_estimates(seed: int, scenes: int, advance: Callable[[int], None]) -> list[SceneEstimate]:
-    """``estimate_scene`` (proposed) of one head-camera frame of each full-bin scene ``seed, seed+1, ...``."""
+def capture_estimates(seed: int, scenes: int, advance: Callable[[int], None]) -> tuple[list[SceneEstimate], Workspace]:
+    """``estimate_scene`` (proposed) of one head-camera frame of each full-bin scene ``seed, seed+1, ...``, and the bin world's workspace."""
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415 - heavy: imported when run
     from clutterbt.skills.find_in_bin.perception.pipeline import estimate_scene  # noqa: PLC0415
 
     out: list[SceneEstimate] = []
+    workspace: Workspace | None = None
     for k in range(scenes):
         backend = create({"world": "bin", "seed": seed + k})
         try:
             frame = backend.cameras["head"].capture()
+            workspace = backend.workspace
         finally:
             backend.close()
-        out.append(estimate_scene(frame))
+        out.append(estimate_scene(frame, workspace=workspace))
         advance(1)
-    return out
+    assert workspace is not None
+    return out, workspace
 
 
 def _ompl_profile(
@@ -262,15 +266,15 @@ def plan_queries(
                 _ompl_profile(stats, is_valid, start, goal, (lower, upper), seed)
 
 
-def time_sweeps(stats: MotionStats, estimate: SceneEstimate, repeats: int = SWEEP_REPEATS) -> None:
-    """``choose_sweep(estimate, c, score_both=False)`` per criterion: one warm-up, ``repeats`` timed."""
+def time_sweeps(stats: MotionStats, estimate: SceneEstimate, container: BinGeometry, repeats: int = SWEEP_REPEATS) -> None:
+    """``choose_sweep(estimate, c, container=container, score_both=False)`` per criterion: one warm-up, ``repeats`` timed."""
     from clutterbt.skills.find_in_bin.handling.sweep import choose_sweep  # noqa: PLC0415
 
     for criterion in (1, 2):
-        choose_sweep(estimate, criterion, score_both=False)  # warm-up: first-touch caches, lazy imports
+        choose_sweep(estimate, criterion, container=container, score_both=False)  # warm-up: first-touch caches, lazy imports
         for _ in range(repeats):
             began = time.perf_counter()
-            choose_sweep(estimate, criterion, score_both=False)
+            choose_sweep(estimate, criterion, container=container, score_both=False)
             stats.sweep_ms[criterion].append((time.perf_counter() - began) * 1e3)
 
 
@@ -405,13 +409,14 @@ class MotionBench:
         model = hiro_model()
         # Frames, then per frame: plan queries, sweeps, suction; then the timing benchmark.
         with progress_bar("motion", 2 * scenes + 1) as advance:
-            estimates = capture_estimates(seed, scenes, advance)
-            scene = PlanningScene.create(model, "bin")
+            estimates, workspace = capture_estimates(seed, scenes, advance)
+            assert workspace.container is not None
+            scene = PlanningScene.create(model, workspace)
             warm_up_ompl()
             try:
                 for estimate in estimates:
                     plan_queries(stats, scene, model, estimate, max_goals=max_goals, seed=seed, profile=profile)
-                    time_sweeps(stats, estimate)
+                    time_sweeps(stats, estimate, workspace.container)
                     time_suction(stats, scene, model, estimate, max_suction)
                     advance(1)
             finally:

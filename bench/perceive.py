@@ -61,8 +61,8 @@ def _crop_box(mask: NDArray[np.bool_], scale: int, margin: int) -> tuple[slice, 
     return slice(r0 * scale, r1 * scale), slice(c0 * scale, c1 * scale)
 
 
-def capture_scene(world: str, seed: int, n_blocks: int | None = None) -> Any:
-    """One head-camera frame of the seeded sim scene (the simulator is closed again); UsageError for bad options."""
+def capture_scene(world: str, seed: int, n_blocks: int | None = None) -> tuple[Any, Any]:
+    """One head-camera frame of the seeded sim scene and the backend's workspace (the simulator is closed again); UsageError for bad options."""
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415 - heavy: imported when run
 
     options: dict[str, Any] = {"world": world, "seed": seed}
@@ -73,7 +73,7 @@ def capture_scene(world: str, seed: int, n_blocks: int | None = None) -> Any:
     except ValueError as error:
         raise UsageError(f"backend 'sim': {error}") from None
     try:
-        return backend.cameras["head"].capture()
+        return backend.cameras["head"].capture(), backend.workspace
     finally:
         backend.close()
 
@@ -95,21 +95,25 @@ def perceive(world: str, seed: int, out_dir: Path, method: str = "proposed", n_b
         raise UsageError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
     output_directory(out_dir)
     from clutterbt.backends.objectdb import load_blocks  # noqa: PLC0415
-    from clutterbt.backends.workspace import BIN  # noqa: PLC0415
     from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask  # noqa: PLC0415
     from clutterbt.skills.find_in_bin.perception.overlays import cluster_overlay, object_overlay, surface_overlay, top_identities  # noqa: PLC0415
     from clutterbt.skills.find_in_bin.perception.pipeline import PerceptionError, PerceptionParams, estimate_scene  # noqa: PLC0415
 
-    frame = capture_scene(world, seed, n_blocks)
+    frame, workspace = capture_scene(world, seed, n_blocks)
     db = load_blocks()
     names = {model_id: model.name for model_id, model in db.objects.items()}
     params = PerceptionParams()
     try:
-        estimate = estimate_scene(frame, db=db, method=method, params=params)
+        estimate = estimate_scene(frame, workspace=workspace, db=db, method=method, params=params)
     except PerceptionError as error:
         raise UsageError(f"perception failed: {error}") from None
     mask = container_mask(
-        frame, BIN, margin_m=params.mask_margin_m, surface_clearance_m=params.surface_clearance_m, table_clearance_m=params.table_clearance_m
+        frame,
+        workspace.container,
+        workspace.table,
+        margin_m=params.mask_margin_m,
+        surface_clearance_m=params.surface_clearance_m,
+        table_clearance_m=params.table_clearance_m,
     )
     clusters = colour_clusters(
         frame,

@@ -171,20 +171,24 @@ def plan_sweep(world: str, seed: int, out_dir: Path, n_blocks: int | None = None
         raise UsageError(f"unknown world {world!r} for plan-sweep; expected one of: {', '.join(WORLDS)}")
     output_directory(out_dir)
     from clutterbt.backends.sim.snapshot import write_png  # noqa: PLC0415
-    from clutterbt.backends.workspace import BIN  # noqa: PLC0415
     from clutterbt.skills.find_in_bin.handling.sweep import CRITERIA, choose_sweep  # noqa: PLC0415
     from clutterbt.skills.find_in_bin.perception.colour import container_mask  # noqa: PLC0415
     from clutterbt.skills.find_in_bin.perception.pipeline import PerceptionError, PerceptionParams, estimate_scene  # noqa: PLC0415
 
-    frame = capture_scene(world, seed, n_blocks)
+    frame, workspace = capture_scene(world, seed, n_blocks)
     params = PerceptionParams()
     try:
-        estimate = estimate_scene(frame, params=params)
+        estimate = estimate_scene(frame, workspace=workspace, params=params)
     except PerceptionError as error:
         raise UsageError(f"perception failed: {error}") from None
-    choices = {criterion: choose_sweep(estimate, criterion) for criterion in CRITERIA}
+    choices = {criterion: choose_sweep(estimate, criterion, container=workspace.container) for criterion in CRITERIA}
     mask = container_mask(
-        frame, BIN, margin_m=params.mask_margin_m, surface_clearance_m=params.surface_clearance_m, table_clearance_m=params.table_clearance_m
+        frame,
+        workspace.container,
+        workspace.table,
+        margin_m=params.mask_margin_m,
+        surface_clearance_m=params.surface_clearance_m,
+        table_clearance_m=params.table_clearance_m,
     )
     rows, cols = _crop_box(mask, SCALE, MARGIN_PX)
     first = choices[1]

@@ -4,7 +4,10 @@
 executive's :class:`~clutterbt.executive.backend.Backend`). Create it with :meth:`SimBackend.launch`
 (or through the ``sim`` entry point, :func:`clutterbt.backends.sim.factory.create`).
 
-Worlds (:class:`SimOptions` ``world``):
+Worlds (:class:`SimOptions` ``world``): the option names the shipped workspace file the backend
+loads (:func:`clutterbt.backends.workspace.shipped_workspace`, ``backends/workspaces/<world>.yaml``),
+which is what :attr:`SimBackend.workspace` returns and the static geometry and camera mounts are
+built from; it also picks the robot and the scene generator:
 
 - ``bin`` (paper A): the table, the part-sphere bin and piled blocks
   (:func:`clutterbt.backends.sim.scenes.build_bin_world`), and the HIRO upper body at home. Arms
@@ -14,7 +17,11 @@ Worlds (:class:`SimOptions` ``world``):
 - ``table`` (paper B): the table with the target and obstacles
   (:func:`clutterbt.backends.sim.scenes.build_table_world`), and the MICO2 at home. Arm ``arm``,
   :attr:`gripper`; camera ``overhead``: a fixed Kinect V2 (960 x 540 colour, 512 x 424 depth)
-  at :data:`OVERHEAD_CAMERA_POSE`, looking straight down at the table.
+  at the workspace's ``T_world_camera``, looking straight down at the table.
+
+Cameras are made from the workspace's mounts: a fixed mount's pose, or the pose of the robot link
+that carries it; every one renders the Kinect V2's 512 x 424 depth, with the colour of
+:data:`CAMERA_COLOUR` (registered to depth for the head camera).
 
 Physics: a fixed step of ``1 / physics_hz`` seconds (:data:`PHYSICS_HZ` = 240 Hz, pybullet's
 default and what its contact parameters are tuned for), :data:`SOLVER_ITERATIONS` solver
@@ -55,7 +62,7 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal
@@ -64,11 +71,12 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
-from ..camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH
+from ..camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH, CameraIntrinsics
 from ..objectdb import ObjectDatabase, ObjectModel, load_blocks
 from ..protocols import Arm, Camera, Gripper, Suction
 from ..robot_model import RobotModel, hiro_model, mico2_model
 from ..types import Fault
+from ..workspace import CameraMount, Workspace, shipped_workspace
 from . import scenes
 from .arm import SimArm
 from .camera import SimCamera
@@ -85,10 +93,10 @@ if TYPE_CHECKING:
     from clutterbt.executive.backend import EventSink
 
 __all__ = [
+    "CAMERA_COLOUR",
     "GRAVITY",
     "HEAD_CAMERA",
     "OVERHEAD_CAMERA",
-    "OVERHEAD_CAMERA_POSE",
     "PHYSICS_HZ",
     "SOLVER_ITERATIONS",
     "SimBackend",
@@ -116,24 +124,11 @@ HEAD_CAMERA = "head"
 """The bin world's camera: HIRO's head Kinect V2, registered, in ``head_camera_optical``."""
 
 OVERHEAD_CAMERA = "overhead"
-"""The table world's camera: a fixed Kinect V2 above the table."""
+"""The table world's camera: a fixed Kinect V2 above the table (its pose: ``workspaces/table.yaml``)."""
 
-
-def _overhead_pose() -> NDArray[np.float64]:
-    pose = np.eye(4)
-    # optical frame: z (forward) straight down, x (image right) along world -y, y (image down) along world -x:
-    # the robot is at the bottom of the image, the table's far edge at the top.
-    pose[:3, 0] = (0.0, -1.0, 0.0)
-    pose[:3, 1] = (-1.0, 0.0, 0.0)
-    pose[:3, 2] = (0.0, 0.0, -1.0)
-    pose[:3, 3] = (0.45, 0.0, 1.10)
-    pose.setflags(write=False)
-    return pose
-
-
-OVERHEAD_CAMERA_POSE: NDArray[np.float64] = _overhead_pose()
-"""``T_world_camera`` of the table world's overhead camera: 1.10 m above the table's centre (0.45, 0),
-looking straight down (it sees ~1.56 x 1.27 m of the table plane at its depth resolution)."""
+CAMERA_COLOUR: Mapping[str, CameraIntrinsics | None] = MappingProxyType({HEAD_CAMERA: None, OVERHEAD_CAMERA: KINECT_V2_COLOUR_QHD})
+"""The colour image each camera renders, by camera name: None registers it to the depth image
+(HIRO's head camera, pixel for pixel); a camera not named here gives the Kinect V2's own 960 x 540."""
 
 
 @dataclass(frozen=True)
@@ -182,7 +177,7 @@ class SimBackend:
     """A running simulation (see the module docstring). Create it with :meth:`launch`.
 
     Attributes:
-        options: what it was launched with.
+        options: what it was launched with (``options.world``: which shipped workspace, robot and scene).
         client_id: its pybullet client.
         scene: the world's scene (``BinScene`` or ``TableScene``: ``objects``, ``static_bodies``).
         robot: the simulated robot.
@@ -191,6 +186,7 @@ class SimBackend:
     def __init__(
         self,
         options: SimOptions,
+        workspace: Workspace,
         client_id: int,
         clock: SimClock,
         log: DeviceLog,
@@ -206,6 +202,7 @@ class SimBackend:
         coaster: Coaster | None = None,
     ) -> None:
         self.options = options
+        self._workspace = workspace
         self.client_id = client_id
         self.scene = scene
         self.robot = robot
@@ -228,9 +225,12 @@ class SimBackend:
         """Connect a pybullet client, build the world, load the robot at home, set up tools and cameras.
 
         Raises:
-            ValueError: ``options.gui`` without a display (no ``DISPLAY`` on Linux).
+            ValueError: ``options.gui`` without a display (no ``DISPLAY`` on Linux), a workspace file
+                that is not valid (:class:`~clutterbt.backends.workspace.WorkspaceError`), or a camera
+                mount on a link the robot does not have.
             RuntimeError: pybullet cannot connect or load the robot.
         """
+        workspace = shipped_workspace(options.world)
         if options.gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
             raise ValueError("option gui needs a display, and DISPLAY is not set (run without gui, or set DISPLAY)")
         client = int(p.connect(p.GUI if options.gui else p.DIRECT))
@@ -249,11 +249,17 @@ class SimBackend:
             renderer = Renderer.create(client, "tiny" if options.gui else options.renderer)
             scene: scenes.BinScene | scenes.TableScene
             if options.world == "bin":
-                scene = scenes.build_bin_world(client, seed=options.seed, n_blocks=options.n_blocks, physics=None)
+                scene = scenes.build_bin_world(client, seed=options.seed, workspace=workspace, n_blocks=options.n_blocks, physics=None)
                 model = hiro_model()
             else:
                 scene = scenes.build_table_world(
-                    client, seed=options.seed, target=options.target, obstacles=options.obstacles, interfering=options.interfering, physics=None
+                    client,
+                    seed=options.seed,
+                    workspace=workspace,
+                    target=options.target,
+                    obstacles=options.obstacles,
+                    interfering=options.interfering,
+                    physics=None,
                 )
                 model = mico2_model()
             clock = SimClock(dt)
@@ -271,29 +277,17 @@ class SimBackend:
             gripper = SimGripper(robot, clock, log) if options.world == "table" else None
             noise = DepthNoiseModel()
             cameras: dict[str, Camera] = {}
-            if options.world == "bin":
-                camera_frame = model.camera_frame or "head_camera_optical"
-                cameras[HEAD_CAMERA] = SimCamera(
+            for mount in workspace.cameras:
+                cameras[mount.name] = SimCamera(
                     client_id=client,
                     renderer=renderer,
-                    name=HEAD_CAMERA,
+                    name=mount.name,
                     intrinsics=KINECT_V2_DEPTH,
-                    pose_fn=lambda: robot.link_pose(camera_frame),
+                    pose_fn=_pose_fn(robot, mount, options.world),
                     clock_fn=clock.now,
                     noise=noise,
                     seed=options.seed,
-                )
-            else:
-                cameras[OVERHEAD_CAMERA] = SimCamera(
-                    client_id=client,
-                    renderer=renderer,
-                    name=OVERHEAD_CAMERA,
-                    intrinsics=KINECT_V2_DEPTH,
-                    pose_fn=OVERHEAD_CAMERA_POSE.copy,
-                    clock_fn=clock.now,
-                    noise=noise,
-                    seed=options.seed,
-                    rgb_intrinsics=KINECT_V2_COLOUR_QHD,
+                    rgb_intrinsics=CAMERA_COLOUR.get(mount.name, KINECT_V2_COLOUR_QHD),
                 )
 
             def held() -> tuple[int, ...]:
@@ -308,7 +302,7 @@ class SimBackend:
             if p.isConnected(physicsClientId=client):
                 p.disconnect(physicsClientId=client)
             raise
-        return cls(options, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer, coaster)
+        return cls(options, workspace, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer, coaster)
 
     # -- RobotBackend ------------------------------------------------------------------------------
 
@@ -338,9 +332,9 @@ class SimBackend:
         return self._cameras
 
     @property
-    def world(self) -> str:
-        """``bin`` or ``table``."""
-        return self.options.world
+    def workspace(self) -> Workspace:
+        """The static geometry and camera mounts: the shipped workspace of ``options.world`` (``backends/workspaces/<world>.yaml``)."""
+        return self._workspace
 
     def faults(self) -> list[Fault]:
         """Faults since the last call, oldest first (then cleared)."""
@@ -426,7 +420,7 @@ class SimBackend:
         try:
             return self._cameras[name]
         except KeyError:
-            raise KeyError(f"no camera {name!r} in the {self.world} world (cameras: {sorted(self._cameras)})") from None
+            raise KeyError(f"no camera {name!r} in the {self.options.world} world (cameras: {sorted(self._cameras)})") from None
 
     @property
     def closed(self) -> bool:
@@ -440,7 +434,7 @@ class SimBackend:
         self.close()
 
     def __repr__(self) -> str:
-        return f"SimBackend(world={self.world!r}, seed={self.options.seed}, t={self.now():.3f} s{', closed' if self._closed else ''})"
+        return f"SimBackend(world={self.options.world!r}, seed={self.options.seed}, t={self.now():.3f} s{', closed' if self._closed else ''})"
 
     # -- internals ---------------------------------------------------------------------------------
 
@@ -487,6 +481,23 @@ class SimBackend:
         busy = busy or (self._gripper is not None and self._gripper.busy)
         busy = busy or (self._suction is not None and self._suction.is_on and self._suction.attached_body() is None)
         self.robot.set_busy(busy)
+
+
+def _pose_fn(robot: SimRobot, mount: CameraMount, world: str) -> Callable[[], NDArray[np.float64]]:
+    """The camera's ``T_world_camera`` now (4x4, a new array each call): its fixed pose, else the pose of the robot link carrying it.
+
+    Raises:
+        ValueError: the link is not one of the robot's.
+    """
+    if mount.fixed:
+        fixed = mount.pose()
+        fixed.setflags(write=False)
+        return fixed.copy
+    link = mount.link
+    assert link is not None
+    if link not in robot.link_names:
+        raise ValueError(f"workspace {world}: camera {mount.name!r} is carried by link {link!r}, which robot {robot.model.name!r} does not have")
+    return lambda: robot.link_pose(link)
 
 
 def _block_models(scene: Any) -> dict[int, ObjectModel]:

@@ -106,14 +106,16 @@ def _scene_times(seed: int, seeds: int) -> list[float]:
     """Wall seconds of generating and settling the default bin scene, per seed, each in a fresh client."""
     import pybullet as p  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
 
+    from ..workspace import shipped_workspace  # noqa: PLC0415
     from .scenes import build_bin_world  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
 
+    workspace = shipped_workspace("bin")
     times: list[float] = []
     for k in track(range(seeds), "scene generation + settling", seeds):
         client = int(p.connect(p.DIRECT))
         try:
             start = time.perf_counter()
-            build_bin_world(client, seed=seed + k)
+            build_bin_world(client, seed=seed + k, workspace=workspace)
             times.append(time.perf_counter() - start)
         finally:
             p.disconnect(physicsClientId=client)

@@ -48,7 +48,7 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from ..frames import matrix_to_quaternion
-from ..workspace import BIN, TABLE, BinGeometry, TableGeometry
+from ..workspace import BinGeometry, TableGeometry
 from .table_world import TABLE_RGBA, build_table, hidden_visual_shape, visual_mesh_shape
 
 __all__ = [
@@ -144,7 +144,7 @@ def _frame_quaternion(x: FloatArray, y: FloatArray, z: FloatArray) -> tuple[floa
     return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
 
-def bin_tiles(geometry: BinGeometry = BIN, tiling: BinTiling = DEFAULT_TILING) -> list[Tile]:
+def bin_tiles(geometry: BinGeometry, tiling: BinTiling = DEFAULT_TILING) -> list[Tile]:
     """The collision boxes approximating ``geometry``'s inner surface and rim (world frame).
 
     Pure function (no pybullet). Order: the bottom cap, the rings from the bottom up, the rim.
@@ -209,8 +209,8 @@ def bin_tiles(geometry: BinGeometry = BIN, tiling: BinTiling = DEFAULT_TILING) -
     return tiles
 
 
-def bin_visual_mesh(geometry: BinGeometry = BIN, segments: int = 64, arc_steps: int = 16) -> tuple[FloatArray, IntArray, FloatArray]:
-    """A smooth closed triangle mesh of the bowl, in the bowl's frame (origin at ``(center_xy, 0)``).
+def bin_visual_mesh(geometry: BinGeometry, segments: int = 64, arc_steps: int = 16) -> tuple[FloatArray, IntArray, FloatArray]:
+    """A smooth closed triangle mesh of the bowl, in the bowl's frame (origin at ``(center_xy, 0)``: heights are world z).
 
     The profile runs from the inner bottom (pole) up the inner sphere to the rim, across the flat
     rim annulus and down the outer sphere (radius + wall) to the outer bottom (pole); it is revolved
@@ -223,7 +223,7 @@ def bin_visual_mesh(geometry: BinGeometry = BIN, segments: int = 64, arc_steps: 
             the outer one, up on the rim; rim-edge vertices are duplicated so the rim stays flat).
     """
     r_in, r_out = geometry.radius, geometry.radius + geometry.wall
-    cz = geometry.bottom_z + geometry.radius  # sphere centre height in the bowl frame (its base is z = 0)
+    cz = geometry.bottom_z + geometry.radius  # sphere centre height in the bowl frame (world z)
     theta_in = math.acos((geometry.radius - geometry.depth) / r_in)
     theta_out = math.acos((geometry.radius - geometry.depth) / r_out)
     # Profile points (r, z) with normals (nr, nz), as separate strips so the rim edges stay sharp.
@@ -278,7 +278,7 @@ def bin_visual_mesh(geometry: BinGeometry = BIN, segments: int = 64, arc_steps: 
 
 def build_bin(
     client_id: int,
-    geometry: BinGeometry = BIN,
+    geometry: BinGeometry,
     tiling: BinTiling = DEFAULT_TILING,
     rgba: tuple[float, float, float, float] = BIN_RGBA,
 ) -> tuple[int, ...]:
@@ -290,7 +290,7 @@ def build_bin(
     maximal-coordinate body with body id -1, and reduced-coordinate (multibody) contacts cost ~3x
     more. The first body carries the visual mesh, the others a hidden visual (pybullet would draw
     their tiles otherwise): segmentation masks show the bowl as the first id. Every body's frame is
-    at ``(center_xy, 0)`` (on the table, on the bowl's axis), unrotated; all may sleep, so resting
+    at ``(center_xy, 0)`` (on the bowl's axis, at world z = 0: the mesh's heights are world heights), unrotated; all may sleep, so resting
     blocks cost nothing (``URDF_ENABLE_SLEEPING``: without it a static body is always active and
     every resting block's contacts with it are recomputed each step).
 
@@ -326,9 +326,7 @@ def build_bin(
     return tuple(bodies)
 
 
-def build_bin_statics(
-    client_id: int, geometry: BinGeometry = BIN, table: TableGeometry = TABLE, tiling: BinTiling = DEFAULT_TILING
-) -> BinWorldBodies:
+def build_bin_statics(client_id: int, geometry: BinGeometry, table: TableGeometry, tiling: BinTiling = DEFAULT_TILING) -> BinWorldBodies:
     """Create the table and the bin in client ``client_id``; returns their body ids."""
     table_id = build_table(client_id, table)
     parts = build_bin(client_id, geometry, tiling)

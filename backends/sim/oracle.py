@@ -33,9 +33,9 @@ from ..frames import matrix_pose, pose_matrix
 from ..objectdb import ObjectDatabase, load_blocks, mesh
 from ..protocols import Camera
 from ..table_objects import TableObjectModel, load_table_objects
-from ..workspace import BIN
+from ..workspace import Workspace
 from .camera import SimCamera
-from .scenes import BinScene, SceneObject
+from .scenes import SceneObject
 from .table_world import box_mesh
 from .visibility import AloneRenderer, visible_fraction
 
@@ -50,6 +50,11 @@ class OracleBackend(Protocol):
 
     client_id: int
     scene: Any  # BinScene | TableScene: ``objects`` (SceneObject), ``static_bodies``
+
+    @property
+    def workspace(self) -> Workspace:
+        """The static geometry (its container, if any, is the bin of :meth:`SimOracle.in_bin`)."""
+        ...
 
     def camera(self, name: str) -> Camera:
         """The camera ``name`` (KeyError when there is none)."""
@@ -107,11 +112,12 @@ class SimOracle:
         return {body: self.pose(body) for body in self._objects}
 
     def in_bin(self, body_id: int) -> bool:
-        """Whether the object's centre of mass lies inside the bin's bowl (``BIN.contains``); False in the table world."""
-        if not isinstance(self.backend.scene, BinScene):  # the table world has no bin
+        """Whether the object's centre of mass lies inside the workspace's container (``BinGeometry.contains``); False without one (the table world)."""
+        container = self.backend.workspace.container
+        if container is None:
             return False
         position = p.getBasePositionAndOrientation(self.identity(body_id).body_id, physicsClientId=self.backend.client_id)[0]
-        return bool(BIN.contains(np.asarray([position]))[0])
+        return bool(container.contains(np.asarray([position]))[0])
 
     # -- tools ---------------------------------------------------------------------------------
 

@@ -5,7 +5,8 @@ Same seed, same client history, same scene, bit for bit: every random number com
 steps deterministically (``deterministicOverlappingPairs``). Every pybullet call names its client.
 
 Frames and units: the world frame of :mod:`clutterbt.backends.workspace` (z up, origin on the table
-top, x away from the robot), metres, seconds.
+top, x away from the robot), metres, seconds. The static geometry (table, container, fixed obstacle
+boxes) is the :class:`~clutterbt.backends.workspace.Workspace` the generator is given.
 
 **Bin world** (:func:`build_bin_world`, paper A's "all objects in the container"):
 
@@ -23,7 +24,7 @@ top, x away from the robot), metres, seconds.
   positions in a disc above the bowl, no two bounding spheres overlapping) every
   :attr:`SettleSettings.wave_interval_s`, then physics steps until every block moves slower than
   :attr:`SettleSettings.max_linear_speed` / :attr:`SettleSettings.max_angular_speed` or the time cap;
-- a block whose centre of mass ended outside the bowl (``BIN.contains``) is re-dropped from above
+- a block whose centre of mass ended outside the bowl (``BinGeometry.contains``) is re-dropped from above
   the bowl's centre, up to :attr:`SettleSettings.redrop_rounds` rounds; one still outside after
   that is removed (named in :attr:`BinScene.removed`);
 - finally every block is put to sleep (``ACTIVATION_STATE_SLEEP``): a settled pile costs almost
@@ -41,7 +42,7 @@ obstacle is a box taller than it. The target stands in :data:`TARGET_REGION` (0.
 of the MICO2's base, beyond its home hand, which would hide it from the overhead camera), every
 footprint in :data:`OBSTACLE_REGION`, upright at a random yaw; the objects start 1 mm above the
 table, settle for a quarter second and are put to sleep. Footprints are the convex hulls of the
-meshes projected on the table (:func:`object_outline`, :func:`polygon_gap`).
+meshes projected on the table (:func:`object_outline`, :func:`clutterbt.backends.polygons.polygon_gap`).
 
 Measured on a 2-CPU machine: a default bin scene takes ~0.5 s to generate and settle (the issue's
 budget is 2 s; ``clutterbt bench sim`` reports ``scene_gen_s``), a table scene ~0.2 s.
@@ -62,8 +63,9 @@ import pybullet as p
 from numpy.typing import NDArray
 
 from ..objectdb import BoxSolid, CylinderSolid, ObjectDatabase, ObjectModel, load_blocks, mesh
+from ..polygons import convex_hull, footprint, polygon_gap
 from ..table_objects import TableObjectModel, load_table_objects
-from ..workspace import BIN, TABLE, BinGeometry
+from ..workspace import BinGeometry, TableGeometry, Workspace
 from . import table_world
 from .bin_world import DEFAULT_TILING, BinTiling, build_bin
 
@@ -84,9 +86,7 @@ __all__ = [
     "build_bin_world",
     "build_table_world",
     "configure_physics",
-    "footprint",
     "object_outline",
-    "polygon_gap",
 ]
 
 FloatArray: TypeAlias = NDArray[np.float64]
@@ -214,7 +214,7 @@ class BinScene:
 
     Attributes:
         static_bodies: body ids of the table, then of the bin's parts (the one the camera sees as
-            the bin first; see ``bin_world.build_bin``).
+            the bin first; see ``bin_world.build_bin``), then of the workspace's fixed boxes.
         objects: the blocks in the bin, in creation order.
         seed: the seed it was generated from.
         settle_time_s: sim time stepped while dropping and settling, s.
@@ -241,7 +241,7 @@ class TableScene:
     """A generated table world.
 
     Attributes:
-        static_bodies: (table,) body ids.
+        static_bodies: body ids of the table, then of the workspace's fixed boxes.
         objects: the target first, then the obstacles.
         target: the target's body id.
         interfering: body ids of the obstacles placed to interfere with the target's grasp.
@@ -483,17 +483,19 @@ def build_bin_world(
     client_id: int,
     *,
     seed: int,
+    workspace: Workspace,
     n_blocks: int | None = None,
     physics: PhysicsSettings | None = DEFAULT_PHYSICS,
     settle: SettleSettings = DEFAULT_SETTLE,
     tiling: BinTiling = DEFAULT_TILING,
     db: ObjectDatabase | None = None,
 ) -> BinScene:
-    """Build paper A's world in ``client_id``: table, bin, and a settled pile of blocks in the bin.
+    """Build paper A's world in ``client_id``: the workspace's table, bin and fixed boxes, and a settled pile of blocks in the bin.
 
     Args:
         client_id: the pybullet client (its EGL renderer, if any, must be loaded already).
         seed: seeds every random choice (models' colours and order, drop poses).
+        workspace: the static geometry; its container is the bin the blocks are dropped into.
         n_blocks: number of blocks (default: 4 of each real model, 28; see the module docstring).
         physics: applied to the client first (:func:`configure_physics`); None: keep the client's.
         settle: dropping and settling parameters.
@@ -501,21 +503,25 @@ def build_bin_world(
         db: the block database (default: the shipped one).
 
     Returns:
-        The scene: static bodies (table, bin parts) and the blocks, asleep.
+        The scene: static bodies (table, bin parts, fixed boxes) and the blocks, asleep.
 
     Raises:
-        ValueError: ``n_blocks`` < 1.
+        ValueError: ``n_blocks`` < 1, or a workspace without a container.
     """
+    container = workspace.container
+    if container is None:
+        raise ValueError("the bin world needs a workspace with a container to drop the blocks into; this one has none")
     if physics is not None:
         configure_physics(client_id, physics)
     time_step = float(p.getPhysicsEngineParameters(physicsClientId=client_id)["fixedTimeStep"])
     db = db or load_blocks()
     rng = np.random.default_rng(seed)
-    table = table_world.build_table(client_id)
-    bin_parts = build_bin(client_id, BIN, tiling)
+    table = table_world.build_table(client_id, workspace.table)
+    bin_parts = build_bin(client_id, container, tiling)
+    fixed = table_world.build_fixed_boxes(client_id, workspace.obstacles)
     blocks = _block_list(db, rng, n_blocks)
     with tempfile.TemporaryDirectory(prefix="clutterbt-blocks-") as tmp:
-        dropper = _Dropper(client_id, db, rng, BIN, settle, time_step, Path(tmp))
+        dropper = _Dropper(client_id, db, rng, container, settle, time_step, Path(tmp))
         settled, redropped, removed = _drop_and_settle(dropper, blocks, settle, rng)
     objects: list[SceneObject] = []
     for model, colour, name in blocks:
@@ -526,7 +532,7 @@ def build_bin_world(
         size = _block_size(model)
         objects.append(SceneObject(body, "block", model.id, model.name, name, colour, db.colour_rgb(colour), (0.0, 0.0, 0.0), size))
     return BinScene(
-        static_bodies=(table, *bin_parts),
+        static_bodies=(table, *bin_parts, *fixed),
         objects=tuple(objects),
         seed=seed,
         settle_time_s=dropper.steps * time_step,
@@ -555,7 +561,12 @@ def _drop_and_settle(
         redropped += out
         for start in range(0, len(out), settle.wave_size):
             wave = [by_name[n] for n in out[start : start + settle.wave_size]]
-            dropper.drop(wave, _drop_positions([dropper.shapes.bounding_radius(m) for m, _, _ in wave], rng, dropper.geometry, _centre_drop(settle)))
+            dropper.drop(
+                wave,
+                _drop_positions(
+                    [dropper.shapes.bounding_radius(m) for m, _, _ in wave], rng, dropper.geometry, _centre_drop(settle, dropper.geometry)
+                ),
+            )
             dropper.step(settle.wave_interval_s)
         settled = dropper.settle_pile()
     removed = dropper.outside()
@@ -564,9 +575,9 @@ def _drop_and_settle(
     return settled, redropped, removed
 
 
-def _centre_drop(settle: SettleSettings) -> SettleSettings:
+def _centre_drop(settle: SettleSettings, geometry: BinGeometry) -> SettleSettings:
     """Re-drops fall near the bowl's axis: a disc of 6 cm radius."""
-    return dataclasses.replace(settle, drop_radius_margin=BIN.rim_radius - 0.06)
+    return dataclasses.replace(settle, drop_radius_margin=geometry.rim_radius - 0.06)
 
 
 def _block_size(model: ObjectModel) -> tuple[float, float, float]:
@@ -579,36 +590,6 @@ def _block_size(model: ObjectModel) -> tuple[float, float, float]:
 # Table objects
 
 
-def footprint(outline: FloatArray, xy: tuple[float, float], yaw: float) -> FloatArray:
-    """A convex footprint (K, 2), counter-clockwise, of an object outline (K, 2) in its own frame placed at ``xy``, ``yaw``."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    rotation = np.array([[c, -s], [s, c]])
-    placed: FloatArray = np.asarray(outline, dtype=np.float64) @ rotation.T + np.asarray(xy, dtype=np.float64)
-    return placed
-
-
-def _cross2(a: FloatArray, b: FloatArray) -> float:
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
-def _convex_outline(points: FloatArray) -> FloatArray:
-    """The convex hull (K, 2), counter-clockwise, of 2-D points (N, 2) (Andrew's monotone chain)."""
-    pts: FloatArray = np.unique(np.round(np.asarray(points, dtype=np.float64), 9), axis=0).astype(np.float64)
-    if len(pts) < 3:
-        return pts
-
-    def half(seq: FloatArray) -> list[FloatArray]:
-        hull: list[FloatArray] = []
-        for q in seq:
-            while len(hull) >= 2 and _cross2(hull[-1] - hull[-2], q - hull[-2]) <= 0.0:
-                hull.pop()
-            hull.append(q)
-        return hull
-
-    lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def object_outline(obj: SceneObject) -> FloatArray:
     """The convex outline (K, 2), counter-clockwise, of a table object's or box's footprint in its object frame, m.
 
@@ -619,37 +600,8 @@ def object_outline(obj: SceneObject) -> FloatArray:
         sx, sy = obj.size_m[0] / 2.0, obj.size_m[1] / 2.0
         return np.array([[-sx, -sy], [sx, -sy], [sx, sy], [-sx, sy]])
     if obj.kind == "table_object":
-        return _convex_outline(load_table_objects()[str(obj.model)].load_mesh()[0][:, :2])
+        return convex_hull(load_table_objects()[str(obj.model)].load_mesh()[0][:, :2])
     raise ValueError(f"{obj.name} is a {obj.kind}, not a table object: it has no footprint outline")
-
-
-def _segments_points_distance(poly: FloatArray, points: FloatArray) -> float:
-    """Least distance (m) from any of ``points`` (P, 2) to any edge of the closed polygon ``poly`` (K, 2)."""
-    a = poly
-    ab = np.roll(poly, -1, axis=0) - a  # (K, 2) edges
-    ap = points[None, :, :] - a[:, None, :]  # (K, P, 2)
-    t = np.clip(np.einsum("kpi,ki->kp", ap, ab) / np.maximum(np.einsum("ki,ki->k", ab, ab), 1e-18)[:, None], 0.0, 1.0)
-    closest = a[:, None, :] + t[..., None] * ab[:, None, :]
-    return float(np.sqrt(np.min(np.sum((closest - points[None, :, :]) ** 2, axis=-1))))
-
-
-def _separated(a: FloatArray, b: FloatArray) -> bool:
-    """Whether two convex counter-clockwise polygons are strictly apart (separating axis theorem)."""
-    for poly, other in ((a, b), (b, a)):
-        edges = np.roll(poly, -1, axis=0) - poly
-        outward = np.stack([edges[:, 1], -edges[:, 0]], axis=1)  # (K, 2)
-        # For each edge: the least signed distance of `other`'s vertices along its outward normal.
-        least = np.min(np.einsum("kpi,ki->kp", other[None, :, :] - poly[:, None, :], outward), axis=1)
-        if bool(np.any(least > 0.0)):
-            return True
-    return False
-
-
-def polygon_gap(a: FloatArray, b: FloatArray) -> float:
-    """Distance (m) between two convex polygons (K, 2) (counter-clockwise); 0 when they touch or overlap."""
-    if not _separated(a, b):
-        return 0.0
-    return min(_segments_points_distance(a, b), _segments_points_distance(b, a))
 
 
 @dataclass(frozen=True)
@@ -667,7 +619,7 @@ class _Spec:
 
 def _class_spec(model: TableObjectModel, colour: str, rgb: RGB, outlines: dict[str, FloatArray]) -> _Spec:
     if model.name not in outlines:
-        outlines[model.name] = _convex_outline(model.load_mesh()[0][:, :2])
+        outlines[model.name] = convex_hull(model.load_mesh()[0][:, :2])
     return _Spec("table_object", model.name, colour, rgb, outlines[model.name], model.size_m[2])
 
 
@@ -679,12 +631,14 @@ def _box_spec(rng: np.random.Generator, height: float) -> _Spec:
     return _Spec("box", "box", colour, palette[colour], outline, height, (sx, sy, height))
 
 
-def _in_region(poly: FloatArray) -> bool:
+def _in_region(poly: FloatArray, table: TableGeometry) -> bool:
     (x0, x1), (y0, y1) = OBSTACLE_REGION
-    return bool(np.all((poly[:, 0] >= x0) & (poly[:, 0] <= x1) & (poly[:, 1] >= y0) & (poly[:, 1] <= y1)) and np.all(TABLE.on_top(poly, margin=0.02)))
+    return bool(np.all((poly[:, 0] >= x0) & (poly[:, 0] <= x1) & (poly[:, 1] >= y0) & (poly[:, 1] <= y1)) and np.all(table.on_top(poly, margin=0.02)))
 
 
-def _place_near(spec: _Spec, target: FloatArray, placed: list[FloatArray], rng: np.random.Generator) -> tuple[tuple[float, float], float] | None:
+def _place_near(
+    spec: _Spec, target: FloatArray, placed: list[FloatArray], rng: np.random.Generator, table: TableGeometry
+) -> tuple[tuple[float, float], float] | None:
     """A pose of ``spec`` whose footprint gap to ``target`` is in INTERFERING_GAP, clear of ``placed``."""
     centre = target.mean(axis=0)
     for _ in range(200):
@@ -700,19 +654,21 @@ def _place_near(spec: _Spec, target: FloatArray, placed: list[FloatArray], rng: 
             lo, hi = (mid, hi) if g < gap else (lo, mid)
         xy = centre + hi * direction
         poly = footprint(spec.outline, (float(xy[0]), float(xy[1])), yaw)
-        if _in_region(poly) and all(polygon_gap(poly, q) >= MIN_GAP for q in placed):
+        if _in_region(poly, table) and all(polygon_gap(poly, q) >= MIN_GAP for q in placed):
             return (float(xy[0]), float(xy[1])), yaw
     return None
 
 
-def _place_clear(spec: _Spec, target: FloatArray, placed: list[FloatArray], rng: np.random.Generator) -> tuple[tuple[float, float], float] | None:
+def _place_clear(
+    spec: _Spec, target: FloatArray, placed: list[FloatArray], rng: np.random.Generator, table: TableGeometry
+) -> tuple[tuple[float, float], float] | None:
     """A pose of ``spec`` at least CLEAR_GAP from ``target`` and MIN_GAP from everything ``placed``."""
     (x0, x1), (y0, y1) = OBSTACLE_REGION
     for _ in range(400):
         xy = (float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)))
         yaw = float(rng.uniform(-math.pi, math.pi))
         poly = footprint(spec.outline, xy, yaw)
-        if _in_region(poly) and polygon_gap(poly, target) >= CLEAR_GAP and all(polygon_gap(poly, q) >= MIN_GAP for q in placed):
+        if _in_region(poly, table) and polygon_gap(poly, target) >= CLEAR_GAP and all(polygon_gap(poly, q) >= MIN_GAP for q in placed):
             return xy, yaw
     return None
 
@@ -721,17 +677,20 @@ def build_table_world(
     client_id: int,
     *,
     seed: int,
+    workspace: Workspace,
     target: str | None = None,
     obstacles: int | None = None,
     interfering: int | None = None,
     physics: PhysicsSettings | None = DEFAULT_PHYSICS,
     settle_s: float = 0.25,
 ) -> TableScene:
-    """Build paper B's world in ``client_id``: the table, the target and the obstacles, settled and asleep.
+    """Build paper B's world in ``client_id``: the workspace's table and fixed boxes, the target and the obstacles, settled and asleep.
 
     Args:
         client_id: the pybullet client (its EGL renderer, if any, must be loaded already).
         seed: seeds every random choice.
+        workspace: the static geometry: its table and fixed boxes (objects are not kept clear of the
+            boxes); it must have no container (objects are placed on the open table).
         target: the target class (default: a random one of :data:`TABLE_CLASSES`).
         obstacles: number of obstacles (default: 3 to 5).
         interfering: how many of them interfere with the target's grasp (default: 1 or 2, at
@@ -744,8 +703,11 @@ def build_table_world(
 
     Raises:
         ValueError: an unknown target class, negative counts, more interfering than obstacles,
-            or a layout that does not fit (too many obstacles for the workspace).
+            a layout that does not fit (too many obstacles for the workspace), or a workspace with
+            a container.
     """
+    if workspace.container is not None:
+        raise ValueError("the table world places its objects on an open table; this workspace has a container")
     if target is not None and target not in TABLE_CLASSES:
         raise ValueError(f"unknown target class {target!r}; expected one of {', '.join(TABLE_CLASSES)}")
     if obstacles is not None and obstacles < 0:
@@ -792,7 +754,7 @@ def build_table_world(
     placed = [target_poly]
     poses: list[tuple[tuple[float, float], float]] = [(target_xy, target_yaw)]
     for spec, near in specs:
-        pose = (_place_near if near else _place_clear)(spec, target_poly, placed, rng)
+        pose = (_place_near if near else _place_clear)(spec, target_poly, placed, rng, workspace.table)
         if pose is None:
             raise ValueError(
                 f"cannot place {len(specs)} obstacles ({n_interfering} interfering) around a {target_cls} without overlaps; ask for fewer"
@@ -800,7 +762,9 @@ def build_table_world(
         poses.append(pose)
         placed.append(footprint(spec.outline, *pose))
 
-    table = table_world.build_table(client_id)
+    table = table_world.build_table(client_id, workspace.table)
+    fixed = table_world.build_fixed_boxes(client_id, workspace.obstacles)
+    above = workspace.table.top_z + 0.001  # the objects start 1 mm above the table
     objects: list[SceneObject] = []
     interfering_ids: list[int] = []
     counts: dict[str, int] = {}
@@ -808,9 +772,9 @@ def build_table_world(
         cache = table_world.ShapeCache(client_id, Path(tmp))
         for (spec, near), (xy, yaw) in zip([(target_spec, False), *specs], poses, strict=True):
             if spec.box_size is not None:
-                made = table_world.create_box(client_id, spec.box_size, xy, yaw, spec.rgb, z=0.001)
+                made = table_world.create_box(client_id, spec.box_size, xy, yaw, spec.rgb, z=above)
             else:
-                made = table_world.create_table_object(cache, models[spec.cls], xy, yaw, rgb=spec.rgb, z=0.001)
+                made = table_world.create_table_object(cache, models[spec.cls], xy, yaw, rgb=spec.rgb, z=above)
             k = counts.get(spec.cls, 0)
             counts[spec.cls] = k + 1
             objects.append(
@@ -822,4 +786,4 @@ def build_table_world(
         p.stepSimulation(physicsClientId=client_id)
     for o in objects:
         p.changeDynamics(o.body_id, -1, activationState=p.ACTIVATION_STATE_SLEEP, physicsClientId=client_id)
-    return TableScene(static_bodies=(table,), objects=tuple(objects), target=objects[0].body_id, interfering=tuple(interfering_ids), seed=seed)
+    return TableScene(static_bodies=(table, *fixed), objects=tuple(objects), target=objects[0].body_id, interfering=tuple(interfering_ids), seed=seed)

@@ -5,7 +5,9 @@ top, x away from the robot), metres, kilograms. Every pybullet call names its cl
 
 Bodies:
 
-- the table: a static box of ``workspace.TABLE``, its top face at z = 0 (also used by the bin world);
+- the table: a static box of the workspace's :class:`~clutterbt.backends.workspace.TableGeometry`,
+  its top face at ``top_z`` (also used by the bin world), and the workspace's fixed obstacle boxes
+  (:func:`build_fixed_boxes`);
 - a table object (:func:`create_table_object`): the class's visual mesh (normals smooth but for
   creases, :func:`crease_normals`), its
   collision shape as ``table.yaml`` says (``convex_hull``: the hull of the visual mesh's vertices;
@@ -41,16 +43,18 @@ from numpy.typing import NDArray
 
 from ..frames import yaw_quaternion
 from ..table_objects import TableObjectModel
-from ..workspace import TABLE, TableGeometry
+from ..workspace import FixedBox, TableGeometry
 
 __all__ = [
     "BOX_DENSITY",
+    "FIXED_BOX_RGBA",
     "FRICTION",
     "PALETTES",
     "TABLE_RGBA",
     "PlacedObject",
     "ShapeCache",
     "box_mesh",
+    "build_fixed_boxes",
     "build_table",
     "crease_normals",
     "create_box",
@@ -67,6 +71,9 @@ RGB: TypeAlias = tuple[float, float, float]
 
 TABLE_RGBA: tuple[float, float, float, float] = (0.62, 0.60, 0.57, 1.0)
 """The table top's colour: a low-saturation grey, so no object colour's hue is near it."""
+
+FIXED_BOX_RGBA: tuple[float, float, float, float] = (0.45, 0.45, 0.48, 1.0)
+"""The colour of the workspace's fixed obstacle boxes: a dark grey."""
 
 TABLE_FRICTION = 0.6
 """Lateral friction of the table top."""
@@ -223,8 +230,8 @@ def hidden_visual_shape(client_id: int) -> int:
     return int(p.createVisualShape(p.GEOM_SPHERE, radius=1e-4, rgbaColor=[0.0, 0.0, 0.0, 1.0], physicsClientId=client_id))
 
 
-def build_table(client_id: int, geometry: TableGeometry = TABLE, rgba: tuple[float, float, float, float] = TABLE_RGBA) -> int:
-    """Create the table top in client ``client_id``: a static box whose top face is at z = 0.
+def build_table(client_id: int, geometry: TableGeometry, rgba: tuple[float, float, float, float] = TABLE_RGBA) -> int:
+    """Create the table top in client ``client_id``: a static box whose top face is at ``geometry.top_z``.
 
     Returns:
         The table's body id.
@@ -236,13 +243,35 @@ def build_table(client_id: int, geometry: TableGeometry = TABLE, rgba: tuple[flo
         baseMass=0.0,
         baseCollisionShapeIndex=collision,
         baseVisualShapeIndex=visual,
-        basePosition=[geometry.center_xy[0], geometry.center_xy[1], -geometry.thickness / 2.0],
+        basePosition=[geometry.center_xy[0], geometry.center_xy[1], geometry.center_z],
         useMaximalCoordinates=True,
         flags=p.URDF_ENABLE_SLEEPING,
         physicsClientId=client_id,
     )
     p.changeDynamics(body, -1, lateralFriction=TABLE_FRICTION, physicsClientId=client_id)
     return int(body)
+
+
+def build_fixed_boxes(client_id: int, boxes: Sequence[FixedBox], rgba: tuple[float, float, float, float] = FIXED_BOX_RGBA) -> tuple[int, ...]:
+    """Create the workspace's fixed obstacle boxes in client ``client_id``: static, in order; their body ids (empty for none)."""
+    bodies: list[int] = []
+    for box in boxes:
+        half = list(box.half_extents)
+        collision = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client_id)
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=list(rgba), physicsClientId=client_id)
+        body = p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=collision,
+            baseVisualShapeIndex=visual,
+            basePosition=list(box.position),
+            baseOrientation=list(box.quaternion),
+            useMaximalCoordinates=True,
+            flags=p.URDF_ENABLE_SLEEPING,
+            physicsClientId=client_id,
+        )
+        p.changeDynamics(body, -1, lateralFriction=TABLE_FRICTION, physicsClientId=client_id)
+        bodies.append(int(body))
+    return tuple(bodies)
 
 
 def _collision_shapes(model: TableObjectModel, cache: ShapeCache) -> list[int]:

@@ -34,6 +34,7 @@ import pytest
 from clutterbt.backends.protocols import ActionHandle, Arm, Camera, Gripper, RobotBackend, Suction
 from clutterbt.backends.robot_model import RobotModel
 from clutterbt.backends.types import ActionStatus, Fault, JointState, JointTrajectory, RGBDFrame
+from clutterbt.backends.workspace import Workspace
 from clutterbt.executive.backend import Backend
 
 Array = npt.NDArray[np.float64]
@@ -110,7 +111,9 @@ def test_it_implements_both_protocols(case: tuple[str, Any]) -> None:
     assert isinstance(backend, RobotBackend)
     assert isinstance(backend, Backend)
     assert isinstance(backend.description, RobotModel)
-    assert backend.world in ("bin", "table")
+    assert isinstance(backend.workspace, Workspace)
+    assert not hasattr(backend, "world"), "skills get the workspace, never a world's name"
+    assert {mount.name for mount in backend.workspace.cameras} == set(backend.cameras), "every camera has its mount"
     assert backend.arms, "a backend has at least one arm"
     for arm in backend.arms.values():
         assert isinstance(arm, Arm)
@@ -223,6 +226,9 @@ def test_cameras_capture_frames_of_their_documented_sizes(case: tuple[str, Any])
         assert frame.depth.dtype == np.float32
         assert frame.rgb.dtype == np.uint8
         assert frame.valid_fraction() > 0.1
+        mount = backend.workspace.camera(cam_name)
+        if mount.fixed:
+            assert np.array_equal(frame.T_world_camera, mount.pose()), "a fixed camera is where the workspace says"
         valid = frame.depth[np.isfinite(frame.depth)]
         assert np.all(valid > 0.0)
         assert frame.stamp == pytest.approx(backend.now(), abs=1e-6)

@@ -1,4 +1,4 @@
-"""The contract's pure pieces: transforms, the pinhole model, frames, trajectories, the known workspace."""
+"""The contract's pure pieces: transforms, the pinhole model, frames, trajectories (the workspace: ``test_workspace.py``)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import pytest
 from clutterbt.backends.camera_model import KINECT_V2_DEPTH, CameraIntrinsics
 from clutterbt.backends.frames import invert, look_at, matrix_pose, matrix_to_quaternion, pose_matrix, quaternion_to_matrix, transform_points
 from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
-from clutterbt.backends.workspace import BIN, TABLE
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -111,19 +110,3 @@ def test_a_trajectory_is_sampled_exactly_at_its_waypoints_and_smoothly_between()
 def test_action_status_knows_when_it_is_done() -> None:
     assert not ActionStatus.RUNNING.done
     assert all(s.done for s in ActionStatus if s is not ActionStatus.RUNNING)
-
-
-def test_the_bin_is_a_part_sphere_whose_rim_and_bottom_agree() -> None:
-    assert BIN.rim_radius == pytest.approx(math.sqrt(BIN.radius**2 - (BIN.radius - BIN.depth) ** 2))
-    centre = np.array([BIN.center_xy])
-    assert BIN.inner_surface_z(centre)[0] == pytest.approx(BIN.bottom_z)
-    rim = np.array([[BIN.center_xy[0] + BIN.rim_radius, BIN.center_xy[1]]])
-    assert BIN.inner_surface_z(rim)[0] == pytest.approx(BIN.rim_z)
-    assert np.isnan(BIN.inner_surface_z(rim + np.array([0.01, 0.0]))[0])
-    inside = np.array([[BIN.center_xy[0], BIN.center_xy[1], BIN.bottom_z + 0.02]])
-    assert BIN.contains(inside)[0]
-    assert not BIN.contains(inside + np.array([0.0, 0.0, 0.2]))[0]
-
-
-def test_the_bin_stands_on_the_table() -> None:
-    assert TABLE.on_top(np.array([BIN.center_xy]), margin=BIN.rim_radius)[0]

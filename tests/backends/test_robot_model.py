@@ -19,12 +19,10 @@ import pybullet as p
 import pytest
 from clutterbt.backends import robot_model as rm
 from clutterbt.backends.robot_model import (
-    HIRO_BIN_CENTRE,
     HIRO_FRAMES,
     MICO2_FINGER_JOINTS,
     MICO2_FRAMES,
     MICO2_MAX_OPENING,
-    TABLE_HEIGHT,
     RobotModel,
     forward_kinematics,
     hiro_model,
@@ -33,8 +31,16 @@ from clutterbt.backends.robot_model import (
     mico2_opening,
     parse_urdf,
 )
+from clutterbt.backends.workspace import shipped_workspace
 
 Array = npt.NDArray[np.float64]
+
+BIN_WORLD = shipped_workspace("bin")
+assert BIN_WORLD.container is not None
+BIN_CENTRE = np.array([*BIN_WORLD.container.center_xy, BIN_WORLD.table.top_z])
+"""The bin HIRO searches, on the table: the point its home head pose looks at."""
+TABLE_TOP_Z = {"hiro": BIN_WORLD.table.top_z, "mico2": shipped_workspace("table").table.top_z}
+"""World z of the table top each robot stands at, in its shipped world."""
 
 HIRO_JOINTS = (
     "CHEST_JOINT0",
@@ -372,12 +378,12 @@ def test_models_name_their_groups_frames_and_base(name: str) -> None:
         assert model.arms["left"].tool_frame == "sweep_plate_center"
         assert len(model.arms["right"].joints) == len(model.arms["left"].joints) == 6
         assert model.camera_frame == "head_camera_optical"
-        assert model.base_pose[2, 3] > TABLE_HEIGHT
+        assert model.base_pose[2, 3] > TABLE_TOP_Z["hiro"]
     else:
         assert set(model.arms) == {"arm"}
         assert model.arms["arm"].tool_frame == "mico_end_effector"
         assert model.camera_frame is None
-        assert model.base_pose[2, 3] == TABLE_HEIGHT
+        assert model.base_pose[2, 3] == TABLE_TOP_Z["mico2"]
 
 
 def test_hiro_tool_frames_sit_at_the_ends_of_their_tools(client: int) -> None:
@@ -422,7 +428,7 @@ def test_hiro_home_has_no_self_collision(client: int) -> None:
     set_joints(robot, model.home)
     distance, pair = closest_non_adjacent(robot, model)
     assert distance > 0.0, f"{pair} collide at home"
-    table_in_base = TABLE_HEIGHT - model.base_pose[2, 3]
+    table_in_base = TABLE_TOP_Z["hiro"] - model.base_pose[2, 3]
     for link, index in robot.links.items():
         if link not in HIRO_FRAMES:
             assert p.getAABB(robot.body, index, physicsClientId=client)[0][2] > table_in_base + 0.01, f"{link} touches the table"
@@ -432,12 +438,11 @@ def test_hiro_home_camera_looks_at_the_bin() -> None:
     model = hiro_model()
     assert model.camera_frame is not None
     camera_in_world = model.base_pose @ forward_kinematics(model, model.home, model.camera_frame)
-    to_bin = np.array(HIRO_BIN_CENTRE) - camera_in_world[:3, 3]
+    to_bin = BIN_CENTRE - camera_in_world[:3, 3]
     assert 0.5 < np.linalg.norm(to_bin) < 1.5  # inside the Kinect V2's depth range
     angle = math.degrees(math.acos(float(camera_in_world[:3, 2] @ to_bin / np.linalg.norm(to_bin))))
     assert angle < 10.0
-    assert HIRO_BIN_CENTRE[2] == TABLE_HEIGHT
-    assert HIRO_BIN_CENTRE[0] == pytest.approx(model.base_pose[0, 3] + 0.45)
+    assert BIN_CENTRE[0] == pytest.approx(model.base_pose[0, 3] + 0.45)  # 0.45 m in front of the waist
 
 
 def test_hiro_home_tools_point_down_above_the_table() -> None:
@@ -445,7 +450,7 @@ def test_hiro_home_tools_point_down_above_the_table() -> None:
     for group in ("right", "left"):
         tool_in_world = model.base_pose @ forward_kinematics(model, model.home, model.arms[group].tool_frame)
         assert tool_in_world[2, 2] < -0.99, group  # +z (out of the tool) points down
-        assert tool_in_world[2, 3] > TABLE_HEIGHT + 0.15, group  # above a bin's rim
+        assert tool_in_world[2, 3] > TABLE_TOP_Z["hiro"] + 0.15, group  # above a bin's rim
         assert tool_in_world[0, 3] > model.base_pose[0, 3] + 0.2, group  # in front
     # the sweep plate's normal lies along the world y axis: the sideways sweep direction
     plate = model.base_pose @ forward_kinematics(model, model.home, "sweep_plate_center")
@@ -463,7 +468,7 @@ def test_home_poses_are_not_singular(name: str, group: str) -> None:
 @pytest.mark.parametrize("group", ["right", "left"])
 def test_hiro_reaches_into_the_bin_from_home(group: str) -> None:
     model = hiro_model()
-    bin_bottom = np.array(HIRO_BIN_CENTRE) + np.array([0.0, 0.0, 0.03]) - model.base_pose[:3, 3]
+    bin_bottom = BIN_CENTRE + np.array([0.0, 0.0, 0.03]) - model.base_pose[:3, 3]
     _, position_error, axis_error = solve_position_and_axis(model, group, bin_bottom, np.array([0.0, 0.0, -1.0]))
     assert position_error < 1e-4
     assert axis_error < 1e-3

@@ -5,6 +5,7 @@ Backends are shared per module where a test does not disturb them (launching one
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Iterator
 from typing import Any
@@ -14,9 +15,11 @@ import numpy.typing as npt
 import pybullet as p
 import pytest
 from clutterbt.backends.protocols import RobotBackend
-from clutterbt.backends.sim.backend import HEAD_CAMERA, OVERHEAD_CAMERA, OVERHEAD_CAMERA_POSE, SimBackend, SimOptions
+from clutterbt.backends.sim import backend as sim_backend
+from clutterbt.backends.sim.backend import HEAD_CAMERA, OVERHEAD_CAMERA, SimBackend, SimOptions
 from clutterbt.backends.sim.factory import create, parse_options
 from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
+from clutterbt.backends.workspace import CameraMount, Workspace, shipped_workspace
 from clutterbt.executive.backend import Backend, create_backend
 from clutterbt.executive.errors import UsageError
 
@@ -113,7 +116,8 @@ def test_the_bin_world_has_hiro_with_suction_and_a_head_camera(bin_backend: SimB
     b = bin_backend
     assert isinstance(b, RobotBackend)
     assert isinstance(b, Backend)
-    assert b.world == "bin"
+    assert b.workspace == shipped_workspace("bin")
+    assert b.workspace.container is not None
     assert b.description.name == "hiro"
     assert set(b.arms) == {"right", "left", "waist", "head"}
     assert b.arms["right"].tool_frame == "suction_tip"
@@ -121,7 +125,7 @@ def test_the_bin_world_has_hiro_with_suction_and_a_head_camera(bin_backend: SimB
     assert b.suction is not None
     assert b.gripper is None
     assert b.suction.pressure_kpa() == pytest.approx(101.325)
-    assert set(b.cameras) == {HEAD_CAMERA}
+    assert set(b.cameras) == {HEAD_CAMERA} == {m.name for m in b.workspace.cameras}
     assert len(b.scene.objects) == 6
     assert len(b.scene.static_bodies) >= 2
     assert b.suction_attached() is None
@@ -144,7 +148,9 @@ def test_the_head_camera_is_a_registered_kinect_in_the_head_optical_frame(bin_ba
     assert frame.registered
     assert frame.camera == HEAD_CAMERA
     assert frame.stamp == pytest.approx(bin_backend.now())
-    np.testing.assert_allclose(frame.T_world_camera, bin_backend.robot.link_pose("head_camera_optical"), atol=1e-9)
+    link = bin_backend.workspace.camera(HEAD_CAMERA).link
+    assert link == "head_camera_optical"
+    np.testing.assert_allclose(frame.T_world_camera, bin_backend.robot.link_pose(link), atol=1e-9)
     assert frame.valid_fraction() > 0.5
     # it looks at the bin: the median depth is about the ~0.8 m from the head to the bin
     assert 0.5 < float(np.nanmedian(frame.depth)) < 1.3
@@ -208,7 +214,8 @@ def test_commands_results_and_faults_reach_the_event_sink(bin_backend: SimBacken
 
 def test_the_table_world_has_the_mico2_with_a_gripper_and_an_overhead_camera(table_backend: SimBackend) -> None:
     b = table_backend
-    assert b.world == "table"
+    assert b.workspace == shipped_workspace("table")
+    assert b.workspace.container is None
     assert b.description.name == "mico2"
     assert set(b.arms) == {"arm"}
     assert b.suction is None
@@ -220,8 +227,40 @@ def test_the_table_world_has_the_mico2_with_a_gripper_and_an_overhead_camera(tab
     assert frame.rgb.shape == (540, 960, 3)
     assert frame.depth.shape == (424, 512)
     assert not frame.registered
-    np.testing.assert_allclose(frame.T_world_camera, OVERHEAD_CAMERA_POSE)
+    assert np.array_equal(frame.T_world_camera, b.workspace.camera(OVERHEAD_CAMERA).pose())
     assert float(np.nanmedian(frame.depth)) == pytest.approx(1.10, abs=0.1)  # the table, 1.1 m below
+
+
+def _with_cameras(name: str, *mounts: CameraMount) -> Workspace:
+    return dataclasses.replace(shipped_workspace(name), cameras=mounts)
+
+
+def test_the_overhead_camera_pose_comes_from_the_table_workspace(monkeypatch: pytest.MonkeyPatch) -> None:
+    shipped = shipped_workspace("table").camera(OVERHEAD_CAMERA).pose()
+    lower = shipped.copy()
+    lower[2, 3] = 0.9  # 20 cm lower than the shipped file says
+    moved = CameraMount(OVERHEAD_CAMERA, T_world_camera=tuple(tuple(float(v) for v in row) for row in lower))  # type: ignore[arg-type]
+    monkeypatch.setattr(sim_backend, "shipped_workspace", lambda name: _with_cameras(name, moved))
+    with create({"world": "table", "seed": 3, "obstacles": 0, "renderer": "tiny"}) as backend:
+        frame = backend.cameras[OVERHEAD_CAMERA].capture()
+        assert np.array_equal(frame.T_world_camera, lower)
+        assert float(np.nanmedian(frame.depth)) == pytest.approx(0.90, abs=0.1)
+        frame.T_world_camera[0, 3] = 5.0  # a frame's pose is its own copy
+        assert backend.cameras[OVERHEAD_CAMERA].capture().T_world_camera[0, 3] == 0.45
+
+
+def test_the_cameras_are_the_workspaces_mounts(monkeypatch: pytest.MonkeyPatch) -> None:
+    overhead = shipped_workspace("table").camera(OVERHEAD_CAMERA)
+    wrist = CameraMount("wrist", link="mico_end_effector")
+    monkeypatch.setattr(sim_backend, "shipped_workspace", lambda name: _with_cameras(name, wrist, overhead))
+    with create({"world": "table", "seed": 3, "obstacles": 0, "renderer": "tiny"}) as backend:
+        assert list(backend.cameras) == ["wrist", OVERHEAD_CAMERA]
+        frame = backend.cameras["wrist"].capture()
+        np.testing.assert_allclose(frame.T_world_camera, backend.robot.link_pose("mico_end_effector"), atol=1e-9)
+        assert frame.rgb.shape == (540, 960, 3), "a camera the sim does not name renders the Kinect V2's own colour"
+    monkeypatch.setattr(sim_backend, "shipped_workspace", lambda name: _with_cameras(name, CameraMount("eye", link="no_such_link")))
+    with pytest.raises(ValueError, match="camera 'eye' is carried by link 'no_such_link', which robot 'mico2' does not have"):
+        create({"world": "table", "seed": 3, "obstacles": 0, "renderer": "tiny"})
 
 
 def test_the_gripper_reports_to_the_event_sink(table_backend: SimBackend) -> None:

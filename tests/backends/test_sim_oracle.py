@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -23,7 +24,11 @@ from clutterbt.backends.sim.oracle import SimOracle  # noqa: E402
 from clutterbt.backends.sim.render import Renderer  # noqa: E402
 from clutterbt.backends.sim.scenes import BinScene, SceneObject  # noqa: E402
 from clutterbt.backends.table_objects import load_table_objects  # noqa: E402
-from clutterbt.backends.workspace import BIN  # noqa: E402
+from clutterbt.backends.workspace import Workspace, shipped_workspace  # noqa: E402
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+assert BIN is not None
 
 
 @dataclass
@@ -35,6 +40,7 @@ class StandIn:
     cameras: dict[str, Camera]
     attached: int | None = None
     held: int | None = None
+    workspace: Workspace = BIN_WORLD  # the bin world's geometry (no bin body is built: in_bin is geometry only)
 
     def camera(self, name: str) -> Camera:
         return self.cameras[name]
@@ -67,7 +73,7 @@ def world() -> Iterator[tuple[StandIn, dict[str, SceneObject]]]:
     renderer = Renderer.create(cid, prefer="tiny")
     try:
         scenes.configure_physics(cid)
-        table = table_world.build_table(cid)
+        table = table_world.build_table(cid, BIN_WORLD.table)
         alone = _block(cid, 1, [0.45, 0.15, 0.025], "red")
         under = _block(cid, 1, [0.45, -0.12, 0.025], "blue")
         cover = _block(cid, 4, [0.45, -0.12, 0.060], "yellow")  # a 30 x 60 mm plank across its top: 60 % covered
@@ -117,6 +123,9 @@ def test_poses_and_identities(world: tuple[StandIn, dict[str, SceneObject]]) -> 
         oracle.pose(9999)
     assert not oracle.in_bin(objs["alone"].body_id)  # on the table, far from the bowl
     oracle.close()
+    no_bin = SimOracle(dataclasses.replace(backend, workspace=shipped_workspace("table")))
+    assert not any(no_bin.in_bin(o.body_id) for o in objs.values()), "without a container nothing is in a bin"
+    no_bin.close()
 
 
 def test_tools_pass_through(world: tuple[StandIn, dict[str, SceneObject]]) -> None:

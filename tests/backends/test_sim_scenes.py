@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tempfile
 import time
@@ -17,10 +18,17 @@ pybullet = pytest.importorskip("pybullet")
 
 from clutterbt.backends.frames import quaternion_to_matrix  # noqa: E402
 from clutterbt.backends.objectdb import load_blocks  # noqa: E402
+from clutterbt.backends.polygons import footprint, polygon_gap  # noqa: E402
 from clutterbt.backends.sim import bin_world, scenes, table_world  # noqa: E402
 from clutterbt.backends.sim.scenes import BinScene, TableScene  # noqa: E402
 from clutterbt.backends.table_objects import load_table_objects  # noqa: E402
-from clutterbt.backends.workspace import BIN, TABLE  # noqa: E402
+from clutterbt.backends.workspace import FixedBox, shipped_workspace  # noqa: E402
+
+BIN_WORLD = shipped_workspace("bin")
+TABLE_WORLD = shipped_workspace("table")
+BIN = BIN_WORLD.container
+TABLE = TABLE_WORLD.table
+assert BIN is not None
 
 GEN_TIMES: list[float] = []
 
@@ -42,7 +50,7 @@ def new_client() -> Iterator[Callable[[], int]]:
 
 def _timed_bin(client: int, **kwargs: Any) -> BinScene:
     start = time.perf_counter()
-    scene = scenes.build_bin_world(client, **kwargs)
+    scene = scenes.build_bin_world(client, workspace=kwargs.pop("workspace", BIN_WORLD), **kwargs)
     if kwargs.get("n_blocks") is None:
         GEN_TIMES.append(time.perf_counter() - start)
     return scene
@@ -95,7 +103,7 @@ def test_the_visual_mesh_is_a_bowl_of_the_right_size() -> None:
 
 def test_rays_hit_the_collision_bowl_on_its_inner_surface(new_client: Callable[[], int]) -> None:
     cid = new_client()
-    bodies = bin_world.build_bin_statics(cid)
+    bodies = bin_world.build_bin_statics(cid, BIN, BIN_WORLD.table)
     rng = np.random.default_rng(0)
     for _ in range(40):
         rho, phi = BIN.rim_radius * 0.97 * math.sqrt(rng.random()), 2 * math.pi * rng.random()
@@ -115,7 +123,7 @@ def test_the_default_scene_has_every_model_in_several_colours_all_inside_the_bin
     assert len(scene.objects) == scenes.DEFAULT_COPIES * len(db.real_objects) == 28
     assert scene.removed == ()
     assert scene.settled
-    assert len(scene.static_bodies) == 1 + math.ceil(len(bin_world.bin_tiles()) / 16)
+    assert len(scene.static_bodies) == 1 + math.ceil(len(bin_world.bin_tiles(BIN)) / 16)
     models = Counter(o.model for o in scene.objects)
     assert set(models) == {m.id for m in db.real_objects}
     assert set(models.values()) == {scenes.DEFAULT_COPIES}
@@ -156,20 +164,20 @@ def test_scene_generation_and_settling_takes_at_most_two_seconds(default_bin: tu
 
 def test_n_blocks_picks_the_count_and_keeps_every_model(new_client: Callable[[], int]) -> None:
     cid = new_client()
-    scene = scenes.build_bin_world(cid, seed=3, n_blocks=9)
+    scene = scenes.build_bin_world(cid, workspace=BIN_WORLD, seed=3, n_blocks=9)
     assert len(scene.objects) == 9
     assert len({o.model for o in scene.objects}) == 7
     positions = np.array([pybullet.getBasePositionAndOrientation(o.body_id, physicsClientId=cid)[0] for o in scene.objects])
     assert BIN.contains(positions).all()
     with pytest.raises(ValueError, match="n_blocks"):
-        scenes.build_bin_world(new_client(), seed=0, n_blocks=0)
+        scenes.build_bin_world(new_client(), workspace=BIN_WORLD, seed=0, n_blocks=0)
 
 
 def test_blocks_outside_the_bowl_are_redropped_or_removed(new_client: Callable[[], int]) -> None:
     # A drop disc wider than the rim throws blocks onto the table; they come back or go.
     settle = scenes.SettleSettings(drop_radius_margin=-0.12, drop_height=0.0)
     cid = new_client()
-    scene = scenes.build_bin_world(cid, seed=2, n_blocks=12, settle=settle)
+    scene = scenes.build_bin_world(cid, workspace=BIN_WORLD, seed=2, n_blocks=12, settle=settle)
     assert scene.redropped
     assert len(scene.objects) + len(scene.removed) == 12
     positions = np.array([pybullet.getBasePositionAndOrientation(o.body_id, physicsClientId=cid)[0] for o in scene.objects])
@@ -196,7 +204,7 @@ def _placed_outline(cid: int, obj: scenes.SceneObject) -> tuple[np.ndarray, floa
     rotation = quaternion_to_matrix(quaternion)
     origin = np.asarray(position) - rotation @ np.asarray(obj.com_offset)
     yaw = math.atan2(rotation[1, 0], rotation[0, 0])
-    return scenes.footprint(scenes.object_outline(obj), (float(origin[0]), float(origin[1])), yaw), float(rotation[2, 2])
+    return footprint(scenes.object_outline(obj), (float(origin[0]), float(origin[1])), yaw), float(rotation[2, 2])
 
 
 def _check_layout(cid: int, scene: TableScene) -> None:
@@ -210,7 +218,7 @@ def _check_layout(cid: int, scene: TableScene) -> None:
     target_outline = outlines[scene.target][0]
     for o in scene.obstacles:
         assert o.model != target.model  # never a second target
-        gap = scenes.polygon_gap(outlines[o.body_id][0], target_outline)
+        gap = polygon_gap(outlines[o.body_id][0], target_outline)
         if o.body_id in scene.interfering:
             assert scenes.INTERFERING_GAP[0] - 2e-3 <= gap <= scenes.INTERFERING_GAP[1] + 2e-3, (o.name, gap)
             assert o.size_m[2] > target.size_m[2], (o.name, o.size_m, target.size_m)
@@ -219,13 +227,13 @@ def _check_layout(cid: int, scene: TableScene) -> None:
     bodies = list(outlines)
     for i, a in enumerate(bodies):
         for b in bodies[i + 1 :]:
-            assert scenes.polygon_gap(outlines[a][0], outlines[b][0]) >= scenes.MIN_GAP - 2e-3
+            assert polygon_gap(outlines[a][0], outlines[b][0]) >= scenes.MIN_GAP - 2e-3
 
 
 @pytest.mark.parametrize("target", scenes.TABLE_CLASSES)
 def test_the_table_scene_has_the_target_and_interfering_taller_obstacles_near_it(target: str, new_client: Callable[[], int]) -> None:
     cid = new_client()
-    scene = scenes.build_table_world(cid, seed=11, target=target, obstacles=4, interfering=2)
+    scene = scenes.build_table_world(cid, workspace=TABLE_WORLD, seed=11, target=target, obstacles=4, interfering=2)
     assert scene.object(scene.target).model == target
     assert len(scene.obstacles) == 4
     assert len(scene.interfering) == 2
@@ -238,39 +246,31 @@ def test_table_scene_defaults_are_in_range_and_seeded(new_client: Callable[[], i
     seen_targets = set()
     for seed in range(6):
         cid = new_client()
-        scene = scenes.build_table_world(cid, seed=seed)
+        scene = scenes.build_table_world(cid, workspace=TABLE_WORLD, seed=seed)
         assert 3 <= len(scene.obstacles) <= 5
         assert 1 <= len(scene.interfering) <= 2
         seen_targets.add(scene.object(scene.target).model)
         _check_layout(cid, scene)
     assert len(seen_targets) >= 2
     a, b = new_client(), new_client()
-    first, second = scenes.build_table_world(a, seed=4), scenes.build_table_world(b, seed=4)
+    first, second = scenes.build_table_world(a, workspace=TABLE_WORLD, seed=4), scenes.build_table_world(b, workspace=TABLE_WORLD, seed=4)
     assert [(o.name, o.colour) for o in first.objects] == [(o.name, o.colour) for o in second.objects]
     assert _state(a, first) == _state(b, second)
 
 
 def test_table_scene_rejects_bad_requests(new_client: Callable[[], int]) -> None:
     with pytest.raises(ValueError, match="unknown target"):
-        scenes.build_table_world(new_client(), seed=0, target="pear")
+        scenes.build_table_world(new_client(), workspace=TABLE_WORLD, seed=0, target="pear")
     with pytest.raises(ValueError, match="cannot exceed"):
-        scenes.build_table_world(new_client(), seed=0, obstacles=1, interfering=2)
+        scenes.build_table_world(new_client(), workspace=TABLE_WORLD, seed=0, obstacles=1, interfering=2)
     with pytest.raises(ValueError, match="obstacles must be"):
-        scenes.build_table_world(new_client(), seed=0, obstacles=-1)
-
-
-def test_polygon_gap() -> None:
-    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    assert scenes.polygon_gap(square, square + np.array([3.0, 0.0])) == pytest.approx(2.0)
-    assert scenes.polygon_gap(square, square + np.array([2.0, 2.0])) == pytest.approx(math.sqrt(2.0))
-    assert scenes.polygon_gap(square, square + np.array([0.5, 0.5])) == 0.0
-    assert scenes.polygon_gap(square, square * 0.2 + 0.4) == 0.0  # one inside the other
+        scenes.build_table_world(new_client(), workspace=TABLE_WORLD, seed=0, obstacles=-1)
 
 
 def test_table_objects_stand_upright_with_their_mass_and_the_cup_keeps_every_piece(new_client: Callable[[], int]) -> None:
     cid = new_client()
     scenes.configure_physics(cid)
-    table_world.build_table(cid)
+    table_world.build_table(cid, TABLE)
     models = load_table_objects()
     with tempfile.TemporaryDirectory() as tmp:
         cache = table_world.ShapeCache(cid, Path(tmp))
@@ -290,3 +290,26 @@ def test_table_objects_stand_upright_with_their_mass_and_the_cup_keeps_every_pie
         a = 2 * math.pi * k / 48
         hit = pybullet.rayTest([x0 + 0.1 * math.cos(a), y0 + 0.1 * math.sin(a), 0.05], [x0, y0, 0.05], physicsClientId=cid)[0]
         assert hit[0] == cup, f"a gap in the cup's wall at {math.degrees(a):.0f} deg"
+
+
+# --- the workspace's part --------------------------------------------------------------------------
+
+
+def test_the_scenes_build_the_workspaces_table_and_fixed_boxes(new_client: Callable[[], int]) -> None:
+    pillar = FixedBox("pillar", (0.1, 0.1, 0.3), (0.85, 0.5, 0.15))
+    cell = dataclasses.replace(TABLE_WORLD, obstacles=(pillar,))
+    cid = new_client()
+    scene = scenes.build_table_world(cid, workspace=cell, seed=0, obstacles=1, interfering=0)
+    table, box = scene.static_bodies
+    assert pybullet.getBasePositionAndOrientation(table, physicsClientId=cid)[0][2] == pytest.approx(TABLE.center_z)
+    assert pybullet.getBasePositionAndOrientation(box, physicsClientId=cid)[0] == pytest.approx(pillar.position)
+    hit = pybullet.rayTest([0.85, 0.5, 1.0], [0.85, 0.5, -0.1], physicsClientId=cid)[0]
+    assert hit[0] == box
+    assert hit[3][2] == pytest.approx(0.30, abs=1e-3)  # the pillar's top
+
+
+def test_the_bin_scene_needs_a_container_and_the_table_scene_an_open_table(new_client: Callable[[], int]) -> None:
+    with pytest.raises(ValueError, match="needs a workspace with a container"):
+        scenes.build_bin_world(new_client(), workspace=TABLE_WORLD, seed=0)
+    with pytest.raises(ValueError, match="open table; this workspace has a container"):
+        scenes.build_table_world(new_client(), workspace=BIN_WORLD, seed=0)

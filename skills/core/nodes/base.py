@@ -159,4 +159,4 @@ class PlannerNode(RobotNode):
         from clutterbt.skills.core.planning.scene import PlanningScene  # noqa: PLC0415 - pybullet is loaded on the first plan, not by the catalog
 
         backend = self.backend
-        return PlanningScene.create(backend.description, backend.world)
+        return PlanningScene.create(backend.description, backend.workspace)

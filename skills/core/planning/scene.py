@@ -1,13 +1,13 @@
 """The planning scene: a pybullet collision world of its own for state validity checks.
 
 Never the simulated world: :meth:`PlanningScene.create` connects a separate pybullet DIRECT client
-holding the robot's URDF at ``model.base_pose``, the known static geometry of the world (the table,
-and in the bin world the bin of :data:`clutterbt.backends.workspace.BIN`), the obstacles perceived
-in a point cloud (:meth:`PlanningScene.set_obstacles`) and, while something is held, the held object
-(:meth:`PlanningScene.attach`). Every pybullet call names the scene's client id.
+holding the robot's URDF at ``model.base_pose``, the known static geometry of the backend's
+:class:`~clutterbt.backends.workspace.Workspace` (the table, the container when there is one, the
+fixed obstacle boxes), the obstacles perceived in a point cloud (:meth:`PlanningScene.set_obstacles`)
+and, while something is held, the held object (:meth:`PlanningScene.attach`). Every pybullet call
+names the scene's client id.
 
-Frames and units: the world frame of :mod:`clutterbt.backends.workspace` (z up, origin on the table
-top, x forward), metres, radians. Joint vectors ``q`` are ``(J,)`` in the order of
+Frames and units: the world frame of :mod:`clutterbt.backends.workspace` (z up, x forward), metres, radians. Joint vectors ``q`` are ``(J,)`` in the order of
 ``model.arms[arm].joints``.
 
 How a check works (and why it is fast): :meth:`PlanningScene.is_valid` checks the joint limits, sets
@@ -17,8 +17,8 @@ reported contact a relevant one: the links the checked arm moves (and the held b
 "moving" group, tested against everything; the rest of the robot and the static bodies are tested
 against the moving group only, so pairs that cannot change while the arm moves are never computed.
 Bullet's contact generation reports penetrations only (box-box pairs never report a positive
-distance), so the **safety margin is built into the geometry**: the table, the bin and the obstacle
-boxes are inflated by ``margin_m``, and a contact (distance < 0) with them means the robot is closer
+distance), so the **safety margin is built into the geometry**: the table, the bin, the fixed and the
+perceived obstacle boxes are inflated by ``margin_m``, and a contact (distance < 0) with them means the robot is closer
 than ``margin_m`` to the real surface. Self-collision is checked on the robot's own (not inflated)
 geometry, with parent-child pairs and pairs within 2 mm at home left out (computed once). Measured
 (HIRO, bin, a perceived pile of 425 boxes, loaded 2-core machine): ~25-35 us per check along a
@@ -26,7 +26,8 @@ home-to-bin motion, ~65 us for uniformly random states, up to ~180 us for states
 (many contact points to read).
 
 Obstacle representation — a 2.5-D height map merged into boxes: the cloud's points are binned into
-square cells of ``obstacle_cell_m`` in x-y; each occupied cell becomes a column from the table top up
+square cells of ``obstacle_cell_m`` in x-y; each occupied cell becomes a column from the table top (the
+workspace's ``top_z``) up
 to its highest point (rounded up to the cell size), and columns of equal height are merged greedily
 into rectangles, so a block pile of ~1000 cells becomes a few hundred boxes. Why: seen from a camera
 above, everything under the highest point of a cell is either object or unseen (occluded: treating
@@ -53,7 +54,7 @@ import numpy.typing as npt
 import pybullet as p
 from clutterbt.backends.frames import yaw_quaternion
 from clutterbt.backends.robot_model import RobotModel, parse_urdf
-from clutterbt.backends.workspace import BIN, TABLE, BinGeometry, TableGeometry
+from clutterbt.backends.workspace import BinGeometry, FixedBox, TableGeometry, Workspace
 
 if TYPE_CHECKING:
     from clutterbt.skills.core.planning.motion import PlanResult
@@ -63,6 +64,7 @@ __all__ = [
     "Box",
     "PlanningScene",
     "bin_boxes",
+    "fixed_box",
     "height_map_boxes",
     "table_box",
 ]
@@ -96,14 +98,20 @@ class Box:
     quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
 
-def table_box(table: TableGeometry = TABLE, margin_m: float = 0.0) -> Box:
-    """The table top as a box, inflated by ``margin_m`` on every side (its top face at z = ``margin_m``)."""
+def table_box(table: TableGeometry, margin_m: float = 0.0) -> Box:
+    """The table top as a box, inflated by ``margin_m`` on every side (its top face at ``top_z + margin_m``)."""
     half = (table.size_xy[0] / 2.0 + margin_m, table.size_xy[1] / 2.0 + margin_m, table.thickness / 2.0 + margin_m)
-    return Box(half, (table.center_xy[0], table.center_xy[1], -table.thickness / 2.0))
+    return Box(half, (table.center_xy[0], table.center_xy[1], table.center_z))
+
+
+def fixed_box(box: FixedBox, margin_m: float = 0.0) -> Box:
+    """A fixed obstacle of the workspace as a collision box, inflated by ``margin_m`` on every side."""
+    half = box.half_extents
+    return Box((half[0] + margin_m, half[1] + margin_m, half[2] + margin_m), box.position, box.quaternion)
 
 
 def bin_boxes(
-    geometry: BinGeometry = BIN,
+    geometry: BinGeometry,
     margin_m: float = 0.0,
     *,
     rings: int = 7,
@@ -156,7 +164,7 @@ def bin_boxes(
             rotation = np.stack([x_axis, y_axis, z_axis], axis=1)
             boxes.append(Box((half_w * 1.15, half_len * 1.15, thickness / 2.0), _xyz(pos), _matrix_quaternion(rotation)))
     r_in = geometry.rim_radius - margin_m
-    r_out = math.sqrt((geometry.radius + geometry.wall) ** 2 - (geometry.radius - geometry.depth) ** 2) + margin_m
+    r_out = geometry.outer_rim_radius + margin_m
     half_h = (geometry.wall + 2.0 * margin_m) / 2.0
     r_mid = 0.5 * (r_in + r_out)
     half_radial = 0.5 * (r_out - r_in)
@@ -353,7 +361,7 @@ class PlanningScene:
 
     Attributes:
         model: the robot.
-        world: "bin" or "table".
+        workspace: the static geometry the scene holds (table, container, fixed obstacles).
         client: the pybullet client id (DIRECT), owned by the scene.
         robot: the robot's body id.
         margin_m: the clearance kept from static geometry and obstacles, m.
@@ -361,7 +369,7 @@ class PlanningScene:
     """
 
     model: RobotModel
-    world: str
+    workspace: Workspace
     client: int
     robot: int
     margin_m: float
@@ -382,26 +390,33 @@ class PlanningScene:
     def create(
         cls,
         model: RobotModel,
-        world: str = "bin",
+        workspace: Workspace,
         *,
         obstacle_cell_m: float = 0.01,
         margin_m: float = 0.005,
         joint_positions: Mapping[str, float] | None = None,
     ) -> PlanningScene:
-        """Connect a DIRECT client and build the scene: the robot at ``model.base_pose``, the table (and the bin).
+        """Connect a DIRECT client and build the scene: the robot at ``model.base_pose`` and the workspace's static geometry.
+
+        The static bodies, each inflated by ``margin_m`` and named in collision reports: the table
+        (``table``), the container when the workspace has one (``bin``: :func:`bin_boxes`), and each
+        fixed obstacle box (by its name).
 
         Args:
             model: the robot.
-            world: "bin" (table + :data:`~clutterbt.backends.workspace.BIN`) or "table" (table only).
+            workspace: the backend's fixed surroundings (``RobotBackend.workspace``).
             obstacle_cell_m: cell size of the obstacle height map, m.
             margin_m: safety clearance from static geometry and obstacles, m (built into their geometry).
             joint_positions: the robot's joints (rad); missing ones at ``model.home``.
 
         Raises:
-            ValueError: unknown world, or non-positive cell size / negative margin.
+            ValueError: not a workspace, a fixed obstacle named like another static body, or non-positive cell size / negative margin.
         """
-        if world not in ("bin", "table"):
-            raise ValueError(f"planning scene: unknown world {world!r} (expected 'bin' or 'table')")
+        if not isinstance(workspace, Workspace):
+            raise ValueError(f"planning scene: expected a Workspace (RobotBackend.workspace), got {type(workspace).__name__}")
+        clashes = sorted({box.name for box in workspace.obstacles} & {model.name, *STATIC_NAMES})
+        if clashes:
+            raise ValueError(f"planning scene: fixed obstacle(s) {clashes} named like the robot or another static body ({', '.join(STATIC_NAMES)})")
         if obstacle_cell_m <= 0.0 or margin_m < 0.0:
             raise ValueError(f"planning scene: need obstacle_cell_m > 0 and margin_m >= 0, got {obstacle_cell_m}, {margin_m}")
         with _native_stdout_silenced():
@@ -421,14 +436,17 @@ class PlanningScene:
                     physicsClientId=client,
                 )
             )
-            scene = cls(model=model, world=world, client=client, robot=robot, margin_m=margin_m, obstacle_cell_m=obstacle_cell_m)
+            scene = cls(model=model, workspace=workspace, client=client, robot=robot, margin_m=margin_m, obstacle_cell_m=obstacle_cell_m)
             scene._index_robot()
             scene._body_names[robot] = model.name
-            for body, _ in _create_box_bodies(client, [table_box(TABLE, margin_m)]):
+            for body, _ in _create_box_bodies(client, [table_box(workspace.table, margin_m)]):
                 scene._body_names[body] = "table"
-            if world == "bin":
-                for body, _ in _create_box_bodies(client, bin_boxes(BIN, margin_m)):
+            if workspace.container is not None:
+                for body, _ in _create_box_bodies(client, bin_boxes(workspace.container, margin_m)):
                     scene._body_names[body] = "bin"
+            for obstacle in workspace.obstacles:
+                for body, _ in _create_box_bodies(client, [fixed_box(obstacle, margin_m)]):
+                    scene._body_names[body] = obstacle.name
             scene._positions = dict(model.home)
             scene._apply_positions(scene._positions)
             scene._allow_home_contacts()
@@ -533,7 +551,12 @@ class PlanningScene:
         """
         self.clear_obstacles()
         boxes = height_map_boxes(
-            cloud, cell_m=self.obstacle_cell_m, floor_z=TABLE_TOP_Z, margin_m=self.margin_m, exclude=exclude, height_step_m=OBSTACLE_HEIGHT_STEP_M
+            cloud,
+            cell_m=self.obstacle_cell_m,
+            floor_z=self.workspace.table.top_z,
+            margin_m=self.margin_m,
+            exclude=exclude,
+            height_step_m=OBSTACLE_HEIGHT_STEP_M,
         )
         created = _create_box_bodies(self.client, boxes)
         self._obstacle_bodies = [body for body, _ in created]
@@ -717,9 +740,9 @@ class PlanningScene:
         return tuple(self._obstacle_bodies)
 
 
-TABLE_TOP_Z = 0.0
-
 OBSTACLE_HEIGHT_STEP_M = 0.004
 """Obstacle columns' heights are rounded up to this, m: finer than the 1 cm cells (measured: with 1 cm
 steps a neighbour's rounded-up column blocked most suction descents onto 30 mm faces)."""
-"""World z of the table top, where the obstacle columns stand, m."""
+
+STATIC_NAMES: tuple[str, ...] = ("table", "bin", "obstacles", "attached")
+"""The names collision reports give the scene's own bodies; a fixed obstacle may not take one."""

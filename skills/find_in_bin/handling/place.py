@@ -1,6 +1,7 @@
 """Placing a held object aside (paper A, Sec. IV-A: "the robot puts it at a place different from the container").
 
-:func:`plan_place_aside` moves the held object to a free spot on the table beside the bin:
+:func:`plan_place_aside` moves the held object to a free spot on the table beside the bin (the table and the
+container of the planning scene's workspace):
 
 - spots: a grid on the table on the suction arm's side of the bin (:func:`aside_spots`), at least
   ``min_spacing_m`` from every spot already used (the caller passes them: the planner keeps no
@@ -11,7 +12,7 @@
   bottom ``drop_m`` above the table;
 - lower/retreat: the release itself is the tree's (``Suction`` off); then ``retreat`` straight up.
 
-Frames: world (z up, table top at z = 0), metres, radians.
+Frames: world (z up; the table top at the workspace's ``top_z``), metres, radians.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from clutterbt.backends.workspace import BIN, TABLE, BinGeometry, TableGeometry
+from clutterbt.backends.workspace import BinGeometry, TableGeometry
 from clutterbt.skills.core.planning.commands import ArmMotion, PlanFailure
 from clutterbt.skills.core.planning.kinematics import arm_chain, cartesian_path, linear_tool_path, solve_ik
 from clutterbt.skills.core.planning.paths import thin_path
@@ -85,17 +86,17 @@ class PlacePlan:
     tried: tuple[str, ...] = field(default_factory=tuple)
 
 
-def aside_spots(params: PlaceParams = PlaceParams(), bin: BinGeometry = BIN, table: TableGeometry = TABLE) -> list[FloatArray]:
-    """(3,) table points beside the bin, nearest first, kept 5 cm inside the table's edges."""
-    cx, cy = bin.center_xy
-    y0 = cy + params.side * (bin.rim_radius + params.gap_m)
+def aside_spots(container: BinGeometry, table: TableGeometry, params: PlaceParams = PlaceParams()) -> list[FloatArray]:
+    """(3,) points on the table top beside ``container``, world, m, nearest first, kept 5 cm inside the table's edges."""
+    cx, cy = container.center_xy
+    y0 = cy + params.side * (container.rim_radius + params.gap_m)
     spots: list[FloatArray] = []
     for r in range(params.rows):
         for c in range(params.columns):
             x = cx + (c - (params.columns - 1) / 2.0) * params.pitch_m
             y = y0 + params.side * r * params.pitch_m
             if bool(table.on_top(np.array([[x, y]]), margin=0.05)[0]):
-                spots.append(np.array([x, y, 0.0]))
+                spots.append(np.array([x, y, table.top_z]))
     return spots
 
 
@@ -113,7 +114,7 @@ def plan_place_aside(
     """Plan putting the held object down at a free spot beside the bin (module docstring).
 
     Args:
-        scene: the planning scene.
+        scene: the planning scene; the spots are beside its workspace's container, on its table.
         cloud: (N, 3) the perceived cloud (world, m): obstacles of the transfer.
         held_extent: (3,) the held object's estimated size, m; its largest side hangs below the nozzle
             (a conservative box: the true grip is unknown).
@@ -122,7 +123,13 @@ def plan_place_aside(
         held_points: (K, 3) the held object's own points in ``cloud`` (not obstacles of its own transfer).
         arm: the suction arm.
         params: thresholds.
+
+    Returns:
+        A :class:`PlacePlan`, or a :class:`PlanFailure` (also when the workspace has no container to put things beside).
     """
+    container = scene.workspace.container
+    if container is None:
+        return PlanFailure("place aside: the workspace has no container, so no spot beside one to put the object on")
     chain = arm_chain(scene.model, arm)
     q0 = np.asarray(q_start, dtype=np.float64).reshape(chain.dof)
     size = float(np.max(np.asarray(held_extent, dtype=np.float64)))
@@ -145,7 +152,7 @@ def plan_place_aside(
         q0 = raise_path[-1]
         scene.attach(arm, half, tool_t_object)
     try:
-        for spot in aside_spots(params):
+        for spot in aside_spots(container, scene.workspace.table, params):
             tag = f"spot ({spot[0]:.2f}, {spot[1]:.2f})"
             if len(used_xy) and float(np.min(np.linalg.norm(used_xy - spot[:2], axis=1))) < params.min_spacing_m:
                 continue

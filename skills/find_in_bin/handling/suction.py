@@ -15,7 +15,8 @@ checking if a collision-free hand motion is generated."
 3. Nozzle pose: the tool frame's +z (out of the nozzle) along the surface's inward normal (-n), its
    x axis the world x projected on the surface, turned by each angle of ``yaw_deg`` about the normal.
    When no yaw of the aligned pose works, the same yaws with the axis tilted ``tilt_deg`` (10 deg)
-   from the normal towards the robot, then towards the bin's axis (:func:`approach_axes`): beyond
+   from the normal towards the robot, then towards the container's axis when the planning scene's
+   workspace has a container (:func:`approach_axes`): beyond
    the paper, which only aligns. Measured: most failed lifts were an aligned pre-contact pose out
    of HIRO's reach or in the neighbours' columns, and a cup's lip seals up to ~15 deg off normal.
 4. For each (surface, yaw): IK of the pre-contact pose ``approach_m`` out along the normal (seeded at
@@ -38,7 +39,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from clutterbt.backends.workspace import BIN
 from clutterbt.skills.core.planning.commands import ArmMotion, PlanFailure
 from clutterbt.skills.core.planning.kinematics import ArmChain, arm_chain, linear_tool_path, solve_ik
 from clutterbt.skills.core.planning.scene import PlanningScene
@@ -222,7 +222,8 @@ def plan_suction(
     """Plan the suction lift of ``obj`` (module docstring); the scene's obstacles are reset from ``estimate``.
 
     Args:
-        scene: the planning scene (its other joints at the robot's current positions).
+        scene: the planning scene (its other joints at the robot's current positions); its
+            workspace's container, if any, is the bin whose axis a tilted approach leans towards.
         estimate: the perception result the object comes from (its cloud is the obstacles).
         obj: the object to lift.
         q_start: (J,) the arm's current joints, rad.
@@ -241,7 +242,8 @@ def plan_suction(
     if not surfaces:
         return PlanFailure(f"suction: object {obj.id} shows no flat upward surface to seal on")
     own = np.concatenate([s.surface.points for s in obj.surfaces], axis=0)
-    towards = [model.base_pose[:3, 3]] + ([np.array([*BIN.center_xy, BIN.rim_z])] if scene.world == "bin" else [])
+    container = scene.workspace.container  # the bin's axis at its rim, when there is a bin
+    towards = [model.base_pose[:3, 3]] + ([np.array([*container.center_xy, container.rim_z])] if container is not None else [])
     for surface in surfaces:
         point = contact_point(surface)
         surface_normal = np.asarray(surface.surface.normal, dtype=np.float64)

@@ -1,7 +1,8 @@
 """Sweep-motion planning (paper A, Sec. IV-B, Figs. 13-15): candidates, the two criteria, the choice.
 
-Pure numpy functions of the container's point cloud, the estimated objects and the known bin
-(:data:`clutterbt.backends.workspace.BIN`); nothing here reads the simulator. World frame: z up,
+Pure numpy functions of the container's point cloud, the estimated objects and the known bin (the
+workspace's container, a :class:`~clutterbt.backends.workspace.BinGeometry`, passed in by the
+caller); nothing here reads the simulator. World frame: z up,
 x away from the robot, y to its left; metres, cubic metres.
 
 The motion model (Fig. 13), and how this module reads the paper where it is terse:
@@ -70,7 +71,7 @@ from dataclasses import dataclass, field
 from typing import Literal, TypeAlias
 
 import numpy as np
-from clutterbt.backends.workspace import BIN, BinGeometry
+from clutterbt.backends.workspace import BinGeometry
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
 from numpy.typing import NDArray
 
@@ -293,27 +294,27 @@ def _clean_cloud(cloud: FloatArray) -> FloatArray:
     return finite
 
 
-def height_map(cloud: FloatArray, *, bin: BinGeometry = BIN, cell: float = SweepParams.cell) -> HeightMap:
+def height_map(cloud: FloatArray, *, container: BinGeometry, cell: float = SweepParams.cell) -> HeightMap:
     """Bin the cloud (N, 3), world, m, over the rim's bounding square into cells of ``cell`` m: each cell's highest z and h.
 
     Raises:
         ValueError: ``cloud`` is not (N, 3).
     """
     pts = _clean_cloud(cloud)
-    n = math.ceil(2.0 * bin.rim_radius / cell)
-    x0 = bin.center_xy[0] - n * cell / 2.0
-    y0 = bin.center_xy[1] - n * cell / 2.0
+    n = math.ceil(2.0 * container.rim_radius / cell)
+    x0 = container.center_xy[0] - n * cell / 2.0
+    y0 = container.center_xy[1] - n * cell / 2.0
     empty = np.full((n, n), np.nan)
     hm = HeightMap(x0=x0, y0=y0, cell=cell, top=empty, bowl=empty, above_bowl=empty)
     xs, ys = np.meshgrid(hm.x, hm.y, indexing="ij")
-    bowl = bin.inner_surface_z(np.stack([xs.ravel(), ys.ravel()], axis=1)).reshape(n, n)
+    bowl = container.inner_surface_z(np.stack([xs.ravel(), ys.ravel()], axis=1)).reshape(n, n)
     flat = np.full(n * n, -np.inf)
     idx = hm.flat_index(pts[:, :2])
     on = idx >= 0
     np.maximum.at(flat, idx[on], pts[on, 2])
     top = np.where(np.isfinite(flat), flat, np.nan).reshape(n, n)
     radial = np.full(n * n, -np.inf)
-    np.maximum.at(radial, idx[on], bin.radius - np.linalg.norm(pts[on] - bin.sphere_center, axis=1))
+    np.maximum.at(radial, idx[on], container.radius - np.linalg.norm(pts[on] - container.sphere_center, axis=1))
     above = np.where(np.isfinite(radial), radial, np.nan).reshape(n, n)
     return HeightMap(x0=x0, y0=y0, cell=cell, top=top, bowl=bowl, above_bowl=above)
 
@@ -327,27 +328,27 @@ def top_height(heights: HeightMap, *, top_area: float = SweepParams.top_area) ->
     return float(np.partition(tops, tops.size - k)[tops.size - k])
 
 
-def _arc_radius(x_c: float, h_top: float, bin: BinGeometry, params: SweepParams) -> tuple[float, float] | None:
+def _arc_radius(x_c: float, h_top: float, container: BinGeometry, params: SweepParams) -> tuple[float, float] | None:
     """(rho, clearance) for the plane x = x_c, or None when the plate cannot dip far enough below the rim."""
-    centre = bin.sphere_center
+    centre = container.sphere_center
     mid = abs(x_c - centre[0])
     far = mid + params.plate_width / 2.0
-    reach = bin.radius - params.min_clearance
+    reach = container.radius - params.min_clearance
     if far >= reach:
         return None
     rho_max = math.sqrt(reach**2 - far**2)  # the far corner keeps min_clearance to the sphere
     # the plate's middle h_top - depth_below_top above the bowl: |(mid, rho)| = R - that height
-    level = bin.radius - max(h_top - params.depth_below_top, 0.0)
-    dip = centre[2] - bin.rim_z + params.min_depth_below_rim  # the least radius that still enters the bowl
+    level = container.radius - max(h_top - params.depth_below_top, 0.0)
+    dip = centre[2] - container.rim_z + params.min_depth_below_rim  # the least radius that still enters the bowl
     if rho_max < dip:
         return None
     rho = min(max(math.sqrt(max(level**2 - mid**2, 0.0)), dip), rho_max)
-    return rho, bin.radius - math.sqrt(far**2 + rho**2)
+    return rho, container.radius - math.sqrt(far**2 + rho**2)
 
 
-def _candidate(x_c: float, direction: int, rho: float, clearance: float, bin: BinGeometry, params: SweepParams) -> SweepCandidate:
-    cy, cz = float(bin.sphere_center[1]), float(bin.sphere_center[2])
-    theta_end = math.acos((cz - bin.rim_z) / rho)  # angle from straight down where the arc reaches the rim's height
+def _candidate(x_c: float, direction: int, rho: float, clearance: float, container: BinGeometry, params: SweepParams) -> SweepCandidate:
+    cy, cz = float(container.sphere_center[1]), float(container.sphere_center[2])
+    theta_end = math.acos((cz - container.rim_z) / rho)  # angle from straight down where the arc reaches the rim's height
     theta = direction * np.linspace(-theta_end, theta_end, params.n_poses)
     s, c = np.sin(theta), np.cos(theta)
     zeros, ones = np.zeros_like(theta), np.ones_like(theta)
@@ -381,24 +382,24 @@ def _candidate(x_c: float, direction: int, rho: float, clearance: float, bin: Bi
     )
 
 
-def sweep_candidates_at(h_top: float, *, bin: BinGeometry = BIN, params: SweepParams = SweepParams()) -> list[SweepCandidate]:
+def sweep_candidates_at(h_top: float, *, container: BinGeometry, params: SweepParams = SweepParams()) -> list[SweepCandidate]:
     """The candidates for the highest top ``h_top`` m above the bowl: every feasible x_c = c_x + k * spacing, +y then -y, x ascending."""
     if not math.isfinite(h_top):
         return []
-    k_max = math.floor(bin.radius / params.spacing)
+    k_max = math.floor(container.radius / params.spacing)
     out: list[SweepCandidate] = []
     for k in range(-k_max, k_max + 1):
-        x_c = bin.center_xy[0] + k * params.spacing
-        arc = _arc_radius(x_c, h_top, bin, params)
+        x_c = container.center_xy[0] + k * params.spacing
+        arc = _arc_radius(x_c, h_top, container, params)
         if arc is not None:
-            out.extend(_candidate(x_c, d, arc[0], arc[1], bin, params) for d in (1, -1))
+            out.extend(_candidate(x_c, d, arc[0], arc[1], container, params) for d in (1, -1))
     return out
 
 
-def sweep_candidates(cloud: FloatArray, *, bin: BinGeometry = BIN, params: SweepParams = SweepParams()) -> list[SweepCandidate]:
+def sweep_candidates(cloud: FloatArray, *, container: BinGeometry, params: SweepParams = SweepParams()) -> list[SweepCandidate]:
     """The sweep candidates for the container's cloud (N, 3), world, m; empty for an empty cloud (module docstring)."""
-    heights = height_map(cloud, bin=bin, cell=params.cell)
-    return sweep_candidates_at(top_height(heights, top_area=params.top_area), bin=bin, params=params)
+    heights = height_map(cloud, container=container, cell=params.cell)
+    return sweep_candidates_at(top_height(heights, top_area=params.top_area), container=container, params=params)
 
 
 def _strip(heights: HeightMap, region: SweptRegion) -> tuple[slice, NDArray[np.bool_], FloatArray]:
@@ -421,10 +422,10 @@ def score_point_cloud_volume(candidates: Sequence[SweepCandidate], heights: Heig
     return out
 
 
-def _destination_volume(candidates: Sequence[SweepCandidate], heights: HeightMap, bin: BinGeometry) -> FloatArray:
+def _destination_volume(candidates: Sequence[SweepCandidate], heights: HeightMap, container: BinGeometry) -> FloatArray:
     """(M,) m³: the cloud above the bowl in the strip's half each motion pushes towards."""
     fill = np.clip(np.nan_to_num(heights.top - heights.bowl, nan=0.0), 0.0, None)
-    side = np.sign(heights.y - bin.center_xy[1])
+    side = np.sign(heights.y - container.center_xy[1])
     out = np.zeros(len(candidates))
     for m, candidate in enumerate(candidates):
         rows, cols, _ = _strip(heights, candidate.region)
@@ -503,7 +504,7 @@ def choose_sweep(
     scene: SceneEstimate | tuple[FloatArray, Sequence[ObjectEstimate]],
     criterion: Criterion,
     *,
-    bin: BinGeometry = BIN,
+    container: BinGeometry,
     params: SweepParams = SweepParams(),
     score_both: bool = True,
 ) -> SweepChoice:
@@ -512,7 +513,7 @@ def choose_sweep(
     Args:
         scene: a :class:`SceneEstimate`, or (cloud (N, 3) world m, objects).
         criterion: 1 (occluded volume made visible) or 2 (point-cloud volume on the motion).
-        bin: the container.
+        container: the container (the workspace's bowl).
         params: the thresholds.
         score_both: also compute the other criterion's scores (else they are NaN; criterion 2
             alone never looks at the objects).
@@ -532,9 +533,9 @@ def choose_sweep(
     nothing = np.zeros(0)
     if len(pts) == 0:
         return SweepChoice((), nothing, nothing, nothing, criterion, None, "empty cloud: nothing to sweep")
-    heights = height_map(pts, bin=bin, cell=params.cell)
+    heights = height_map(pts, container=container, cell=params.cell)
     h_top = top_height(heights, top_area=params.top_area)
-    candidates = tuple(sweep_candidates_at(h_top, bin=bin, params=params))
+    candidates = tuple(sweep_candidates_at(h_top, container=container, params=params))
     if not candidates:
         return SweepChoice(
             (), nothing, nothing, nothing, criterion, None, "no feasible sweep: the plate cannot dip below the rim with the clearance", h_top, heights
@@ -542,7 +543,7 @@ def choose_sweep(
     nan = np.full(len(candidates), np.nan)
     cloud_volume = score_point_cloud_volume(candidates, heights) if criterion == 2 or score_both else nan
     occluded = score_occluded_volume(candidates, objects, heights, params=params) if criterion == 1 or score_both else nan
-    destination = _destination_volume(candidates, heights, bin)
+    destination = _destination_volume(candidates, heights, container)
     scores = occluded if criterion == 1 else cloud_volume
     what = "occluded volume made visible" if criterion == 1 else "point-cloud volume swept"
     if not np.any(scores > params.min_volume):

@@ -82,7 +82,7 @@ class PlanSweep(PlannerNode):
     """Chooses a sideways sweep by `criterion` (1: occluded volume, 2: cloud volume; Sec. IV-B) and plans its motions.
 
     Writes `approach`, `enter`, `sweep` and `retreat` trajectories of the sweep arm; FAILURE when
-    nothing is worth sweeping or no candidate can be planned.
+    the backend's workspace has no container, nothing is worth sweeping or no candidate can be planned.
     """
 
     INPUT_PORTS = {
@@ -108,8 +108,11 @@ class PlanSweep(PlannerNode):
         criterion = int(self.get_input("criterion"))
         if criterion not in (1, 2):
             return self.fail(f"criterion must be 1 or 2, got {criterion}")
+        container = self.backend.workspace.container
+        if container is None:
+            return self.fail("sweep: the backend's workspace has no container to sweep in")
         scene: SceneEstimate = self.get_input("scene")
-        choice = choose_sweep(scene, 1 if criterion == 1 else 2)
+        choice = choose_sweep(scene, 1 if criterion == 1 else 2, container=container)
         motion = plan_sweep_motion(
             self.planning_scene(), scene.cloud, choice, self.arm_q(arm), arm=arm, params=SweepMotionParams(seed=int(self.get_input("seed")))
         )

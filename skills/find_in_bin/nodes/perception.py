@@ -25,8 +25,9 @@ class Perceive(RobotNode):
     """Captures a frame from the backend's `camera` and writes the estimated `scene` (paper A, Sec. III).
 
     Runs :func:`~clutterbt.skills.find_in_bin.perception.pipeline.estimate_scene` with `method` (``proposed``
-    or ``no_occlusion_aware``) and `colour_prior` in one tick (capture is immediate). FAILURE, with the reason as
-    feedback, for an unknown camera or a frame perception cannot use.
+    or ``no_occlusion_aware``) and `colour_prior` in one tick (capture is immediate), inside the container of the
+    backend's workspace. FAILURE, with the reason as feedback, for an unknown camera, a workspace without a
+    container, or a frame perception cannot use.
     """
 
     INPUT_PORTS = {
@@ -45,10 +46,13 @@ class Perceive(RobotNode):
         cameras = self.backend.cameras
         if name not in cameras:
             return self.fail(f"unknown camera '{name}': the backend has {', '.join(sorted(cameras)) or 'none'}")
+        workspace = self.backend.workspace
+        if workspace.container is None:
+            return self.fail("perception needs a container to look into, and the backend's workspace has none")
         frame = cameras[name].capture()
         try:
             params = PerceptionParams(colour_prior=bool(self.get_input("colour_prior")))
-            scene = estimate_scene(frame, method=str(self.get_input("method")), params=params)
+            scene = estimate_scene(frame, workspace=workspace, method=str(self.get_input("method")), params=params)
         except PerceptionError as error:
             return self.fail(f"perception failed: {error}")
         self.set_output("scene", scene)

@@ -2,8 +2,9 @@
 
 Pure functions of an :class:`~clutterbt.backends.types.RGBDFrame`; nothing here reads the simulator.
 
-- :func:`container_mask`: the depth pixels whose world points lie inside the known container
-  (:data:`clutterbt.backends.workspace.BIN`), minus the container's own inner surface and the table.
+- :func:`container_mask`: the depth pixels whose world points lie inside the known container (the
+  workspace's :class:`~clutterbt.backends.workspace.BinGeometry`), minus the container's own inner
+  surface and the table.
 - :func:`colour_clusters`: those pixels split by the nearest database colour in hue.
 
 Thresholds (documented defaults, all keyword arguments):
@@ -11,7 +12,7 @@ Thresholds (documented defaults, all keyword arguments):
 - ``margin_m = 0.005``: slack of the container volume test (``BinGeometry.contains``), m.
 - ``surface_clearance_m = 0.004``: points within this height of the bin's inner surface are the bin
   itself (sensor noise is ~1.6 mm at the head camera's 0.6-0.7 m, quantised to 1 mm), m.
-- ``table_clearance_m = 0.005``: points below this height are the table, m.
+- ``table_clearance_m = 0.005``: points less than this above the table top are the table, m.
 - ``min_saturation = 0.35``: pixels less saturated are grey (the off-white bin, specular highlights);
   the blocks' colours have saturation 0.75-0.92, the bin's pixels below 0.2.
 - ``min_value = 0.15``: darker pixels are shadows, whose hue is unreliable.
@@ -30,7 +31,7 @@ from collections.abc import Mapping
 import cv2
 import numpy as np
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN, BinGeometry
+from clutterbt.backends.workspace import BinGeometry, TableGeometry
 from clutterbt.skills.find_in_bin.perception.types import ColourCluster
 from numpy.typing import NDArray
 
@@ -41,7 +42,8 @@ RGB = tuple[float, float, float]
 
 def container_mask(
     frame: RGBDFrame,
-    bin: BinGeometry = BIN,
+    container: BinGeometry,
+    table: TableGeometry,
     *,
     margin_m: float = 0.005,
     surface_clearance_m: float = 0.004,
@@ -51,10 +53,10 @@ def container_mask(
     """The (H, W) bool mask of valid-depth pixels that see the container's contents.
 
     A pixel qualifies when its world point (``frame.points_world()``) lies inside the bowl
-    (``bin.contains(point, margin_m)``), more than ``surface_clearance_m`` above the bowl's inner
+    (``container.contains(point, margin_m)``), more than ``surface_clearance_m`` above the bowl's inner
     surface below it (so the bowl itself is excluded; points outside the rim circle, where the
     surface is undefined, are excluded too) and more than ``table_clearance_m`` above the table
-    (z = 0). An all-invalid depth image gives an all-False mask. ``world`` optionally passes
+    top (``table.top_z``). All heights world z, m. An all-invalid depth image gives an all-False mask. ``world`` optionally passes
     :func:`valid_world_points` of the frame already computed.
     """
     h, w = frame.depth.shape
@@ -62,21 +64,21 @@ def container_mask(
     points, valid = valid_world_points(frame) if world is None else world
     if points.shape[0] == 0:
         return out
-    # Cheap bounding-box pre-test first (a superset of ``bin.contains``: inside the sphere of
+    # Cheap bounding-box pre-test first (a superset of ``container.contains``: inside the sphere of
     # radius + margin and between bottom - margin and rim + margin), then the exact tests on those.
-    centre = bin.sphere_center
-    reach = bin.radius + margin_m
+    centre = container.sphere_center
+    reach = container.radius + margin_m
     x, y, z = points[:, 0], points[:, 1], points[:, 2]
     cand = np.flatnonzero(
         (np.abs(x - centre[0]) <= reach)
         & (np.abs(y - centre[1]) <= reach)
-        & (z <= bin.rim_z + margin_m)
-        & (z >= bin.bottom_z - margin_m)
-        & (z > table_clearance_m)
+        & (z <= container.rim_z + margin_m)
+        & (z >= container.bottom_z - margin_m)
+        & (z > table.top_z + table_clearance_m)
     )
     sub = points[cand]
-    inside = bin.contains(sub, margin=margin_m)
-    surface = bin.inner_surface_z(sub[:, :2])
+    inside = container.contains(sub, margin=margin_m)
+    surface = container.inner_surface_z(sub[:, :2])
     with np.errstate(invalid="ignore"):
         above = sub[:, 2] > surface + surface_clearance_m
     keep = np.zeros(points.shape[0], dtype=bool)

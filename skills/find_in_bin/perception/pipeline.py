@@ -28,8 +28,8 @@ that the pipeline detects (a non-finite or non-rigid ``T_world_camera``, non-fin
 negative or infinite depth) raise :class:`PerceptionError` with a one-line message, as does a
 stage that refuses its input (its ``ValueError`` is wrapped, naming the stage).
 
-Reads only the frame, its camera model, the container geometry and the object database; never
-the simulator.
+Reads only the frame, its camera model, the workspace's container and table, and the object
+database; never the simulator.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from clutterbt.backends.objectdb import ObjectDatabase, load_blocks
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN, BinGeometry
+from clutterbt.backends.workspace import Workspace
 from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask, valid_world_points
 from clutterbt.skills.find_in_bin.perception.identify import (
     MAX_SIZE_DIFF_MM,
@@ -200,8 +200,8 @@ def _check_frame(frame: RGBDFrame) -> None:
 def estimate_scene(
     frame: RGBDFrame,
     *,
+    workspace: Workspace,
     db: ObjectDatabase | None = None,
-    bin: BinGeometry = BIN,
     method: str = "proposed",
     params: PerceptionParams = PerceptionParams(),
     timings: dict[str, float] | None = None,
@@ -210,8 +210,9 @@ def estimate_scene(
 
     Args:
         frame: the capture (depth in m, NaN where invalid; ``T_world_camera`` 4x4).
+        workspace: the backend's workspace: its container (world frame, m) holds the objects, its
+            table is not one; it must have a container.
         db: the object database (default: the shipped ``blocks.yaml``).
-        bin: the container's geometry (world frame, m).
         method: ``proposed`` (occlusion-aware) or ``no_occlusion_aware`` (the baseline: every
             surface identified by Eq. 1-2 as if un-occluded).
         params: every stage's thresholds.
@@ -222,8 +223,12 @@ def estimate_scene(
         container's cloud (N, 3) in the world (m), the frame's stamp and the method.
 
     Raises:
-        PerceptionError: an unknown method, or a frame the pipeline cannot use (module docstring).
+        PerceptionError: an unknown method, a workspace without a container, or a frame the pipeline
+            cannot use (module docstring).
     """
+    container = workspace.container
+    if container is None:
+        raise PerceptionError("the workspace has no container: paper A's perception finds the objects inside one")
     if method not in METHODS:
         raise PerceptionError(f"unknown perception method '{method}': use one of {', '.join(METHODS)}")
     _check_frame(frame)
@@ -251,7 +256,8 @@ def estimate_scene(
         world = valid_world_points(frame)
         mask = container_mask(
             frame,
-            bin,
+            container,
+            workspace.table,
             margin_m=params.mask_margin_m,
             surface_clearance_m=params.surface_clearance_m,
             table_clearance_m=params.table_clearance_m,

@@ -1,28 +1,33 @@
-"""Specification of the planning scene: validity checks against the robot, the bin/table, perceived obstacles and a held box."""
+"""Specification of the planning scene: validity checks against the robot, the workspace's table, bin and fixed boxes, perceived obstacles and a held box."""
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Iterator
 
 import numpy as np
 import pytest
 from clutterbt.backends.robot_model import hiro_model, mico2_model
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import FixedBox, TableGeometry, shipped_workspace
 from clutterbt.skills.core.planning.kinematics import arm_chain, solve_ik
-from clutterbt.skills.core.planning.scene import PlanningScene, bin_boxes, height_map_boxes
+from clutterbt.skills.core.planning.scene import PlanningScene, bin_boxes, fixed_box, height_map_boxes, table_box
 
 HIRO = hiro_model()
 RIGHT = arm_chain(HIRO, "right")
 LEFT = arm_chain(HIRO, "left")
 HOME_R = RIGHT.home_q(HIRO)
 HOME_L = LEFT.home_q(HIRO)
+BIN_WORLD = shipped_workspace("bin")
+TABLE_WORLD = shipped_workspace("table")
+BIN = BIN_WORLD.container
+assert BIN is not None
 
 
 @pytest.fixture(scope="module")
 def scene() -> Iterator[PlanningScene]:
     """A HIRO bin scene, shared by the module; each test leaves it without obstacles or held box."""
-    with PlanningScene.create(HIRO, "bin") as s:
+    with PlanningScene.create(HIRO, BIN_WORLD) as s:
         yield s
 
 
@@ -58,14 +63,14 @@ def test_home_pose_is_valid_for_both_arms(scene: PlanningScene) -> None:
 
 
 def test_table_world_home_is_valid_too() -> None:
-    with PlanningScene.create(HIRO, "table") as table_scene:
+    with PlanningScene.create(HIRO, TABLE_WORLD) as table_scene:
         assert table_scene.is_valid("right", HOME_R)
         assert table_scene.is_valid("left", HOME_L)
 
 
 def test_mico2_home_is_valid_on_the_table_its_base_stands_on() -> None:
     mico = mico2_model()
-    with PlanningScene.create(mico, "table") as mico_scene:
+    with PlanningScene.create(mico, TABLE_WORLD) as mico_scene:
         home = np.array([mico.home[j] for j in mico.arms["arm"].joints])
         assert mico_scene.collisions("arm", home) == []
 
@@ -89,8 +94,47 @@ def test_the_margin_keeps_the_nozzle_off_the_rim(scene: PlanningScene) -> None:
     assert scene.is_valid("right", nozzle_down_at(rim_x, 0.0, BIN.rim_z + 0.02))
 
 
+def test_the_scene_holds_the_workspace_it_was_built_from(scene: PlanningScene) -> None:
+    assert scene.workspace is BIN_WORLD
+
+
+def test_a_workspace_without_a_container_has_no_bin_to_hit(scene: PlanningScene) -> None:
+    rim_x = BIN.center_xy[0] - BIN.rim_radius - BIN.wall / 2.0
+    q = nozzle_down_at(rim_x, 0.0, BIN.rim_z + 0.002)  # on the rim, inside the margin
+    assert "suction_nozzle\u2013bin" in scene.collisions("right", q)
+    with PlanningScene.create(HIRO, TABLE_WORLD) as open_table:
+        assert open_table.collisions("right", q) == []
+        assert open_table.is_valid("right", nozzle_down_at(0.45, 0.0, BIN.bottom_z + 0.01))  # where the bin's bottom would be
+
+
+def test_a_fixed_obstacle_box_of_the_workspace_is_in_the_scene_and_named() -> None:
+    pillar = FixedBox("pillar", (0.10, 0.10, 0.30), (0.45, -0.25, 0.15))
+    touching = nozzle_down_at(0.45, -0.25, 0.29)  # 1 cm into the pillar's top
+    above = nozzle_down_at(0.45, -0.25, 0.34)  # 4 cm above it
+    with PlanningScene.create(HIRO, dataclasses.replace(TABLE_WORLD, obstacles=(pillar,))) as cell:
+        assert not cell.is_valid("right", touching)
+        assert "suction_nozzle\u2013pillar" in cell.collisions("right", touching)
+        assert cell.is_valid("right", above)
+        cell.clear_obstacles()  # perceived obstacles come and go; the fixed ones stay
+        assert not cell.is_valid("right", touching)
+    with PlanningScene.create(HIRO, TABLE_WORLD) as open_table:
+        assert open_table.is_valid("right", touching)
+
+
+def test_static_boxes_follow_the_workspace_and_are_inflated_by_the_margin() -> None:
+    raised = TableGeometry(center_xy=(0.5, 0.1), size_xy=(1.0, 0.8), thickness=0.05, top_z=0.7)
+    box = table_box(raised, margin_m=0.005)
+    assert box.position == pytest.approx((0.5, 0.1, 0.675))
+    assert box.position[2] + box.half_extents[2] == pytest.approx(0.705)  # the top face, lifted by the margin
+    assert box.half_extents[:2] == pytest.approx((0.505, 0.405))
+    tilted = FixedBox("shelf", (0.2, 0.4, 0.02), (0.9, 0.0, 0.5), (0.0, 0.0, 0.7071067811865476, 0.7071067811865476))
+    shelf = fixed_box(tilted, margin_m=0.01)
+    assert shelf.half_extents == pytest.approx((0.11, 0.21, 0.02))
+    assert (shelf.position, shelf.quaternion) == (tilted.position, tilted.quaternion)
+
+
 def test_arm_pushed_into_the_table_is_invalid_and_named() -> None:
-    with PlanningScene.create(HIRO, "table") as table_scene:
+    with PlanningScene.create(HIRO, TABLE_WORLD) as table_scene:
         q = nozzle_down_at(0.30, -0.30, -0.02)
         assert not table_scene.is_valid("right", q)
         assert "suction_nozzle\u2013table" in table_scene.collisions("right", q)
@@ -269,8 +313,11 @@ def test_a_check_is_fast_in_a_cluttered_bin(scene: PlanningScene) -> None:
 
 
 def test_bad_arguments_are_refused() -> None:
-    with pytest.raises(ValueError, match="unknown world"):
-        PlanningScene.create(HIRO, "kitchen")
+    with pytest.raises(ValueError, match="expected a Workspace"):
+        PlanningScene.create(HIRO, "bin")  # type: ignore[arg-type]  # a world's name is no description
+    clash = dataclasses.replace(TABLE_WORLD, obstacles=(FixedBox("table", (0.1, 0.1, 0.1), (0.6, 0.3, 0.05)),))
+    with pytest.raises(ValueError, match=r"fixed obstacle\(s\) \['table'\] named like the robot or another static body"):
+        PlanningScene.create(HIRO, clash)
 
 
 def test_wrong_joint_count_is_refused(scene: PlanningScene) -> None:
@@ -296,6 +343,6 @@ def test_a_planning_scene_sets_no_process_wide_engine_parameter(monkeypatch: pyt
         original(**kwargs)
 
     monkeypatch.setattr(p, "setPhysicsEngineParameter", spy)
-    with PlanningScene.create(HIRO, "bin"):
+    with PlanningScene.create(HIRO, BIN_WORLD):
         pass
     assert not [c for c in calls if any(k in c for k in PROCESS_WIDE)]

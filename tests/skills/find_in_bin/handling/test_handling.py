@@ -45,9 +45,9 @@ def _run(backend: Any, arm: Any, trajectory: Any) -> Any:
 
 
 def test_a_planned_suction_lift_seals_and_a_put_aside_releases_on_the_table(backend: Any) -> None:
-    estimate = estimate_scene(backend.cameras["head"].capture())
+    estimate = estimate_scene(backend.cameras["head"].capture(), workspace=backend.workspace)
     arm = backend.arms["right"]
-    with PlanningScene.create(backend.description, "bin") as scene:
+    with PlanningScene.create(backend.description, backend.workspace) as scene:
         lifted = None
         for obj in estimate.objects[:12]:
             plan = plan_suction(scene, estimate, obj, arm.state().positions)
@@ -79,10 +79,10 @@ def test_a_planned_suction_lift_seals_and_a_put_aside_releases_on_the_table(back
 
 
 def test_suction_on_an_object_without_a_flat_upward_face_fails_with_its_reason(backend: Any) -> None:
-    estimate = estimate_scene(backend.cameras["head"].capture())
+    estimate = estimate_scene(backend.cameras["head"].capture(), workspace=backend.workspace)
     obj = estimate.objects[0]
     flat_down = type(obj)(obj.id, obj.colour, (), obj.probabilities, obj.pose, obj.extent, obj.pixels)
-    with PlanningScene.create(backend.description, "bin") as scene:
+    with PlanningScene.create(backend.description, backend.workspace) as scene:
         result = plan_suction(scene, estimate, flat_down, backend.arms["right"].state().positions)
     assert isinstance(result, PlanFailure)
     assert "no flat upward surface" in result.reason
@@ -98,6 +98,33 @@ def test_the_sweep_tree_sweeps_and_brings_the_plate_home(backend: Any) -> None:
 
 def test_the_lift_tree_validates() -> None:
     assert load_tree("lift_once").resolved is not None
+
+
+def test_put_aside_spots_lie_on_the_table_top_beside_the_container() -> None:
+    from clutterbt.backends.workspace import TableGeometry, shipped_workspace
+    from clutterbt.skills.find_in_bin.handling.place import PlaceParams, aside_spots
+
+    workspace = shipped_workspace("bin")
+    container = workspace.container
+    assert container is not None
+    spots = np.array(aside_spots(container, workspace.table))
+    assert len(spots) == PlaceParams().rows * PlaceParams().columns
+    assert np.all(spots[:, 2] == workspace.table.top_z)
+    assert np.all(spots[:, 1] < container.center_xy[1] - container.rim_radius)  # the suction arm's side, outside the rim
+    raised = TableGeometry(center_xy=(0.45, -0.3), size_xy=(0.9, 0.6), thickness=0.04, top_z=0.72)
+    assert {float(z) for z in np.array(aside_spots(container, raised))[:, 2]} == {0.72}
+
+
+def test_putting_aside_needs_a_container_to_put_things_beside() -> None:
+    from clutterbt.backends.robot_model import hiro_model
+    from clutterbt.backends.workspace import shipped_workspace
+
+    model = hiro_model()
+    q = np.array([model.home[j] for j in model.arms["right"].joints])
+    with PlanningScene.create(model, shipped_workspace("table")) as scene:
+        plan = plan_place_aside(scene, np.zeros((0, 3)), np.full(3, 0.03), q)
+    assert isinstance(plan, PlanFailure)
+    assert "no container" in plan.reason
 
 
 def test_approach_axes_are_the_normal_then_tilted_towards_each_target() -> None:

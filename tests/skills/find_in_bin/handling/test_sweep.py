@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.skills.find_in_bin.handling.sweep import (
     SweepParams,
     choose_sweep,
@@ -15,6 +15,10 @@ from clutterbt.skills.find_in_bin.handling.sweep import (
 )
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
 from numpy.typing import NDArray
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+assert BIN is not None
 
 PARAMS = SweepParams()
 STEP = 0.0025
@@ -50,7 +54,7 @@ def box(centre: tuple[float, float, float], extent: tuple[float, float, float], 
 
 def test_arc_is_15_mm_below_the_top_and_concentric_with_the_bowl() -> None:
     cloud = np.vstack([floor(), patch((0.43, 0.47), (-0.02, 0.02), z=0.06)])
-    candidates = sweep_candidates(cloud)
+    candidates = sweep_candidates(cloud, container=BIN)
     assert PARAMS.depth_below_top == 0.015  # the paper's value
     assert len(candidates) >= 10
     assert {c.direction for c in candidates} == {1, -1}
@@ -74,15 +78,15 @@ def test_arc_is_15_mm_below_the_top_and_concentric_with_the_bowl() -> None:
 
 
 def test_arc_is_raised_where_15_mm_below_the_top_would_scrape_the_bin() -> None:
-    candidates = sweep_candidates(floor())  # the top is 3 mm above the bowl: 15 mm below would be inside the wall
+    candidates = sweep_candidates(floor(), container=BIN)  # the top is 3 mm above the bowl: 15 mm below would be inside the wall
     assert candidates
     for c in candidates:
         assert c.clearance == pytest.approx(PARAMS.min_clearance)
-    assert not choose_sweep((floor(), ()), 2).best  # and so nothing lies above the arc
+    assert not choose_sweep((floor(), ()), 2, container=BIN).best  # and so nothing lies above the arc
 
 
 def test_plate_edge_down_normal_along_the_motion() -> None:
-    for c in sweep_candidates_at(0.07):
+    for c in sweep_candidates_at(0.07, container=BIN):
         rot = c.poses[:, :3, :3]
         assert np.allclose(rot @ rot.transpose(0, 2, 1), np.eye(3))
         assert np.allclose(np.linalg.det(rot), 1.0)
@@ -98,7 +102,7 @@ def test_plate_edge_down_normal_along_the_motion() -> None:
 
 
 def test_swept_region_is_the_strip_above_the_arc() -> None:
-    c = next(c for c in sweep_candidates_at(0.07) if c.x_c == pytest.approx(0.45))
+    c = next(c for c in sweep_candidates_at(0.07, container=BIN) if c.x_c == pytest.approx(0.45))
     low = c.edge_path[:, 2].min()
     points = np.array(
         [
@@ -114,7 +118,7 @@ def test_swept_region_is_the_strip_above_the_arc() -> None:
 
 def test_criterion_2_picks_the_tall_pile() -> None:
     pile = patch((0.4005, 0.4995), (0.0, 0.06), z=0.08)  # 100 mm wide in x, centred on x = 0.45
-    choice = choose_sweep((np.vstack([floor(), pile]), ()), 2)
+    choice = choose_sweep((np.vstack([floor(), pile]), ()), 2, container=BIN)
     assert choice.best is not None, choice.reason
     assert choice.best.x_c == pytest.approx(0.45)
     assert choice.best.direction == -1  # the pile is on the +y half: push towards the emptier side
@@ -133,11 +137,11 @@ def test_criterion_1_picks_the_object_hovering_over_empty_space() -> None:
     hovering = box((0.55, 0.0, 0.09), (0.04, 0.04, 0.01), 9)
     scene = (np.vstack([floor(), slab, hover_top]), (*standing, hovering))
 
-    by_cloud = choose_sweep(scene, 2)
+    by_cloud = choose_sweep(scene, 2, container=BIN)
     assert by_cloud.best is not None
     assert by_cloud.best.x_c == pytest.approx(0.45)
 
-    by_occlusion = choose_sweep(scene, 1)
+    by_occlusion = choose_sweep(scene, 1, container=BIN)
     assert by_occlusion.best is not None, by_occlusion.reason
     assert by_occlusion.best.region.x_min < 0.55 < by_occlusion.best.region.x_max
     under = BIN.inner_surface_z(np.array([[0.55, 0.0]]))[0]
@@ -152,18 +156,18 @@ def test_criterion_1_picks_the_object_hovering_over_empty_space() -> None:
 def test_scene_estimate_and_tuple_agree() -> None:
     cloud = np.vstack([floor(), patch((0.4005, 0.4995), (0.0, 0.06), z=0.08)])
     objects = (box((0.45, 0.03, 0.07), (0.1, 0.06, 0.02)),)
-    a = choose_sweep(SceneEstimate(objects=objects, cloud=cloud, stamp=0.0), 1)
-    b = choose_sweep((cloud, objects), 1)
+    a = choose_sweep(SceneEstimate(objects=objects, cloud=cloud, stamp=0.0), 1, container=BIN)
+    b = choose_sweep((cloud, objects), 1, container=BIN)
     assert a.chosen == b.chosen
     assert np.array_equal(a.occluded_volume, b.occluded_volume)
 
 
 def test_empty_cloud_is_a_clear_empty_result() -> None:
     empty = np.zeros((0, 3))
-    assert sweep_candidates(empty) == []
-    assert np.isnan(top_height(height_map(empty)))
+    assert sweep_candidates(empty, container=BIN) == []
+    assert np.isnan(top_height(height_map(empty, container=BIN)))
     for criterion in (1, 2):
-        choice = choose_sweep((empty, ()), criterion)
+        choice = choose_sweep((empty, ()), criterion, container=BIN)
         assert choice.chosen is None
         assert choice.best is None
         assert choice.candidates == ()
@@ -171,19 +175,19 @@ def test_empty_cloud_is_a_clear_empty_result() -> None:
 
 
 def test_nothing_swept_says_so() -> None:
-    choice = choose_sweep((floor(), ()), 2)
+    choice = choose_sweep((floor(), ()), 2, container=BIN)
     assert choice.chosen is None
     assert choice.candidates
     assert "no candidate sweeps anything" in choice.reason
-    no_objects = choose_sweep((np.vstack([floor(), patch((0.43, 0.47), (-0.02, 0.02), z=0.06)]), ()), 1)
+    no_objects = choose_sweep((np.vstack([floor(), patch((0.43, 0.47), (-0.02, 0.02), z=0.06)]), ()), 1, container=BIN)
     assert no_objects.chosen is None
     assert "no estimated objects" in no_objects.reason
 
 
 def test_bad_input_raises() -> None:
     with pytest.raises(ValueError, match="criterion"):
-        choose_sweep((floor(), ()), 3)  # type: ignore[arg-type]
+        choose_sweep((floor(), ()), 3, container=BIN)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"\(N, 3\)"):
-        choose_sweep((np.zeros((4, 2)), ()), 2)
+        choose_sweep((np.zeros((4, 2)), ()), 2, container=BIN)
     with pytest.raises(ValueError, match="sweep parameters"):
         SweepParams(cell=0.0)

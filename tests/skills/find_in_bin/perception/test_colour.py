@@ -10,8 +10,13 @@ import pytest
 from clutterbt.backends.camera_model import KINECT_V2_DEPTH
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask, database_hues
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+TABLE = BIN_WORLD.table
+assert BIN is not None
 
 COLOURS = load_blocks().colours
 
@@ -44,7 +49,7 @@ def test_database_hues_match_the_yaml() -> None:
 
 def test_container_mask_keeps_contents_and_drops_bin_and_table() -> None:
     rgb, depth = _flat_scene(0.02)
-    mask = container_mask(_frame(rgb, depth))
+    mask = container_mask(_frame(rgb, depth), BIN, TABLE)
     points, valid = _frame(rgb, depth).points_world()
     r = np.hypot(points[:, 0] - BIN.center_xy[0], points[:, 1] - BIN.center_xy[1])
     inner = np.zeros(depth.shape, dtype=bool)
@@ -52,16 +57,16 @@ def test_container_mask_keeps_contents_and_drops_bin_and_table() -> None:
     assert mask[inner].all()
     # Just above the bowl's bottom (1 mm): the bin's own surface, excluded.
     rgb, depth = _flat_scene(0.001)
-    assert not container_mask(_frame(rgb, depth))[inner].any()
+    assert not container_mask(_frame(rgb, depth), BIN, TABLE)[inner].any()
     # The table (z = 0, outside and below the bowl): excluded.
     depth = np.full_like(depth, 0.65)
-    assert not container_mask(_frame(rgb, depth)).any()
+    assert not container_mask(_frame(rgb, depth), BIN, TABLE).any()
 
 
 def test_all_nan_depth_gives_empty_mask_and_no_clusters() -> None:
     rgb, depth = _flat_scene(0.02)
     frame = _frame(rgb, np.full_like(depth, np.nan))
-    mask = container_mask(frame)
+    mask = container_mask(frame, BIN, TABLE)
     assert mask.shape == depth.shape
     assert not mask.any()
     assert colour_clusters(frame, mask, COLOURS) == []
@@ -108,7 +113,7 @@ def sim_frame() -> Iterator[tuple[RGBDFrame, list[tuple[str, str]]]]:
 
 def test_sim_frame_clusters_are_the_blocks_colours(sim_frame: tuple[RGBDFrame, list[tuple[str, str]]]) -> None:
     frame, blocks = sim_frame
-    mask = container_mask(frame)
+    mask = container_mask(frame, BIN, TABLE)
     assert mask.any()
     clusters = colour_clusters(frame, mask, COLOURS)
     found = {c.colour for c in clusters}

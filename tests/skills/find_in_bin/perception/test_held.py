@@ -18,7 +18,7 @@ import pybullet as p
 import pytest
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.skills.find_in_bin.perception.colour import valid_world_points
 from clutterbt.skills.find_in_bin.perception.held import (
     HeldView,
@@ -31,6 +31,10 @@ from clutterbt.skills.find_in_bin.perception.pipeline import PerceptionError
 from numpy.typing import NDArray
 
 from tests.skills.find_in_bin.perception.stage import Stage
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+assert BIN is not None
 
 DB = load_blocks()
 MODEL_ID = {o.name: o.id for o in DB.objects.values() if not o.virtual}

@@ -5,13 +5,18 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
 import py_trees
 import pybullet as p
 import pytest
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.executive.testing import tick_node
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
 from py_trees.common import Status
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+assert BIN is not None
 
 AWAY = (5.0, 5.0, -5.0)
 CX, CY = BIN.center_xy
@@ -80,3 +85,15 @@ def test_perceive_fails_on_unknown_camera_and_method(lone_cube: Any) -> None:
     result = tick_node("Perceive", {"camera": "head", "method": "magic"}, backend=lone_cube)
     assert result.status is Status.FAILURE
     assert "unknown perception method" in result.feedback
+
+
+def test_perception_and_sweeping_need_a_container_in_the_workspace(lone_cube: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    open_table = shipped_workspace("table")
+    monkeypatch.setattr(type(lone_cube), "workspace", property(lambda self: open_table))
+    result = tick_node("Perceive", {"camera": "head"}, backend=lone_cube)
+    assert result.status is Status.FAILURE
+    assert result.feedback == "perception needs a container to look into, and the backend's workspace has none"
+    empty = SceneEstimate(objects=(), cloud=np.zeros((0, 3)), stamp=0.0)
+    result = tick_node("PlanSweep", {"scene": empty, "arm": "left"}, backend=lone_cube)
+    assert result.status is Status.FAILURE
+    assert "workspace has no container to sweep in" in result.feedback

@@ -12,11 +12,16 @@ import numpy as np
 import pytest
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask, rgb_on_depth
 from clutterbt.skills.find_in_bin.perception.overlays import cluster_overlay, object_overlay, surface_overlay
 from clutterbt.skills.find_in_bin.perception.pipeline import estimate_scene
 from clutterbt.skills.find_in_bin.perception.types import SceneEstimate
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+TABLE = BIN_WORLD.table
+assert BIN is not None
 
 DB = load_blocks()
 NAMES = {i: m.name for i, m in DB.objects.items()}
@@ -32,7 +37,7 @@ def scene() -> tuple[RGBDFrame, SceneEstimate]:
         frame = backend.cameras["head"].capture()
     finally:
         backend.close()
-    return frame, estimate_scene(frame, db=DB)
+    return frame, estimate_scene(frame, workspace=BIN_WORLD, db=DB)
 
 
 def _check(frame: RGBDFrame, image: np.ndarray, where: np.ndarray) -> None:
@@ -50,7 +55,7 @@ def test_overlays_frame_sized_and_mark_surfaces(scene: tuple[RGBDFrame, SceneEst
     where = np.zeros(frame.depth.shape, dtype=bool)
     for obj in estimate.objects:
         where[obj.pixels[:, 0], obj.pixels[:, 1]] = True
-    clusters = colour_clusters(frame, container_mask(frame, BIN), DB.colours)
+    clusters = colour_clusters(frame, container_mask(frame, BIN, TABLE), DB.colours)
     assert clusters
     _check(frame, cluster_overlay(frame, clusters), np.logical_or.reduce([c.mask for c in clusters]))
     _check(frame, surface_overlay(frame, estimate), where)

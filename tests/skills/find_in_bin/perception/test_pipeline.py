@@ -10,12 +10,16 @@ import numpy as np
 import pytest
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.skills.find_in_bin.perception.identify import occluded_surface_probabilities
 from clutterbt.skills.find_in_bin.perception.pipeline import STAGES, PerceptionError, estimate_scene, visible_size_mm
 from clutterbt.skills.find_in_bin.perception.types import SceneEstimate
 
 from tests.skills.find_in_bin.perception.stage import Stage
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+assert BIN is not None
 
 DB = load_blocks()
 CX, CY = BIN.center_xy
@@ -30,7 +34,7 @@ def _alone(stage: Stage, model: str, rpy: tuple[float, float, float], height: fl
         frame = stage.capture()
     finally:
         stage.hide(obj.body_id)
-    return obj, estimate_scene(frame)
+    return obj, estimate_scene(frame, workspace=BIN_WORLD)
 
 
 # model -> two (rpy, centre height above the bin bottom in m) poses, each showing what identifies it.
@@ -111,7 +115,7 @@ def half_hidden(stage: Stage) -> RGBDFrame:
 
 
 def test_half_hidden_surface_gets_the_uniform_set_of_eq3(half_hidden: RGBDFrame) -> None:
-    estimate = estimate_scene(half_hidden)
+    estimate = estimate_scene(half_hidden, workspace=BIN_WORLD)
     hidden = [s for o in estimate.objects for s in o.surfaces if s.occluded]
     assert hidden, [(o.colour, [s.occluded for s in o.surfaces]) for o in estimate.objects]
     for s in hidden:
@@ -122,8 +126,8 @@ def test_half_hidden_surface_gets_the_uniform_set_of_eq3(half_hidden: RGBDFrame)
 
 
 def test_proposed_and_baseline_differ_on_an_occluded_case(half_hidden: RGBDFrame) -> None:
-    proposed = estimate_scene(half_hidden, method="proposed")
-    baseline = estimate_scene(half_hidden, method="no_occlusion_aware")
+    proposed = estimate_scene(half_hidden, workspace=BIN_WORLD, method="proposed")
+    baseline = estimate_scene(half_hidden, workspace=BIN_WORLD, method="no_occlusion_aware")
     assert baseline.method == "no_occlusion_aware"
     assert not any(s.occluded for o in baseline.objects for s in o.surfaces)
     assert [o.probabilities for o in proposed.objects] != [o.probabilities for o in baseline.objects]
@@ -131,7 +135,7 @@ def test_proposed_and_baseline_differ_on_an_occluded_case(half_hidden: RGBDFrame
 
 def test_full_bin_probabilities_sum_to_one_and_timings(stage: Stage) -> None:
     timings: dict[str, float] = {}
-    estimate = estimate_scene(stage.full, timings=timings)
+    estimate = estimate_scene(stage.full, workspace=BIN_WORLD, timings=timings)
     assert set(timings) == set(STAGES)
     assert all(v >= 0.0 for v in timings.values())
     assert len(estimate.objects) >= 5
@@ -148,14 +152,14 @@ def test_full_bin_probabilities_sum_to_one_and_timings(stage: Stage) -> None:
 def test_all_nan_frame_gives_an_empty_estimate(stage: Stage) -> None:
     frame = dataclasses.replace(stage.full, depth=np.full_like(stage.full.depth, np.nan))
     timings: dict[str, float] = {}
-    estimate = estimate_scene(frame, timings=timings)
+    estimate = estimate_scene(frame, workspace=BIN_WORLD, timings=timings)
     assert estimate.objects == ()
     assert estimate.cloud.shape == (0, 3)
     assert set(timings) == set(STAGES)
 
 
 def test_empty_bin_gives_an_empty_estimate(stage: Stage) -> None:
-    estimate = estimate_scene(stage.capture())
+    estimate = estimate_scene(stage.capture(), workspace=BIN_WORLD)
     assert estimate.objects == ()
 
 
@@ -163,10 +167,15 @@ def test_frame_problems_are_perception_errors(stage: Stage) -> None:
     bad_pose = stage.full.T_world_camera.copy()
     bad_pose[0, 0] = np.nan
     with pytest.raises(PerceptionError, match="T_world_camera"):
-        estimate_scene(dataclasses.replace(stage.full, T_world_camera=bad_pose))
+        estimate_scene(dataclasses.replace(stage.full, T_world_camera=bad_pose), workspace=BIN_WORLD)
     with pytest.raises(PerceptionError, match="not a rigid"):
-        estimate_scene(dataclasses.replace(stage.full, T_world_camera=2.0 * stage.full.T_world_camera))
+        estimate_scene(dataclasses.replace(stage.full, T_world_camera=2.0 * stage.full.T_world_camera), workspace=BIN_WORLD)
     with pytest.raises(PerceptionError, match="negative"):
-        estimate_scene(dataclasses.replace(stage.full, depth=-stage.full.depth))
+        estimate_scene(dataclasses.replace(stage.full, depth=-stage.full.depth), workspace=BIN_WORLD)
     with pytest.raises(PerceptionError, match="unknown perception method"):
-        estimate_scene(stage.full, method="magic")
+        estimate_scene(stage.full, workspace=BIN_WORLD, method="magic")
+
+
+def test_a_workspace_without_a_container_is_refused(stage: Stage) -> None:
+    with pytest.raises(PerceptionError, match="the workspace has no container"):
+        estimate_scene(stage.full, workspace=shipped_workspace("table"))

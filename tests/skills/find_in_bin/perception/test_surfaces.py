@@ -11,12 +11,17 @@ import pytest
 from clutterbt.backends.camera_model import KINECT_V2_DEPTH
 from clutterbt.backends.objectdb import load_blocks
 from clutterbt.backends.types import RGBDFrame
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask
 from clutterbt.skills.find_in_bin.perception.surfaces import detect_all_surfaces, detect_surfaces
 from clutterbt.skills.find_in_bin.perception.types import ColourCluster
 
 from tests.skills.find_in_bin.perception.stage import Stage
+
+BIN_WORLD = shipped_workspace("bin")
+BIN = BIN_WORLD.container
+TABLE = BIN_WORLD.table
+assert BIN is not None
 
 COLOURS = load_blocks().colours
 K = KINECT_V2_DEPTH
@@ -130,7 +135,7 @@ def test_seeded_results_repeat() -> None:
 
 
 def _surfaces(frame: RGBDFrame) -> tuple[list[Any], list[ColourCluster]]:
-    clusters = colour_clusters(frame, container_mask(frame), COLOURS)
+    clusters = colour_clusters(frame, container_mask(frame, BIN, TABLE), COLOURS)
     return detect_all_surfaces(frame, clusters), clusters
 
 
@@ -213,7 +218,7 @@ def test_empty_container_gives_no_surfaces(stage: Stage) -> None:
 
 def test_full_bin_timing(stage: Stage) -> None:
     frame = stage.full
-    mask = container_mask(frame)
+    mask = container_mask(frame, BIN, TABLE)
     best = math.inf
     for _ in range(3):
         t0 = time.perf_counter()
