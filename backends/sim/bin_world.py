@@ -123,7 +123,7 @@ class BinWorldBodies:
     """Body ids of the static bodies of the bin world (in one pybullet client).
 
     Attributes:
-        table: the table top (a static box, top face at z = 0).
+        table: the table top (a static box, its top face at the workspace's ``top_z``).
         bin: the bowl's body with the visual mesh (its id in segmentation masks), the first of ``bin_parts``.
         bin_parts: every body of the bowl (static compounds of tiles, see :func:`build_bin`).
     """

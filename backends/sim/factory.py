@@ -7,7 +7,7 @@ line, or already-parsed YAML scalars):
 ==================  ======================  =====================================================
 option              values                  meaning
 ==================  ======================  =====================================================
-world               ``bin`` | ``table``     paper A's bin of blocks (HIRO) or paper B's table (MICO2); default bin
+world               ``bin`` | ``table``     paper A's bin of blocks (HIRO) or paper B's table (MICO2), and its workspace file (``backends/workspaces/<world>.yaml``); default bin
 seed                integer                 scene generation and camera noise; default 0
 gui                 boolean                 a pybullet window (needs a display); default false
 renderer            ``egl`` | ``tiny``      EGL plugin (falls back to TinyRenderer) or TinyRenderer; default egl

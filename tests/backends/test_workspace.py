@@ -194,3 +194,18 @@ def test_the_dataclasses_validate_when_built_in_python_too() -> None:
         Workspace(BIN_WORLD.table, obstacles=(FixedBox("box", (0.1, 0.1, 0.1), (0.0, 0.0, 0.05)),) * 2)
     with pytest.raises(WorkspaceError, match=r"^center_xy: must be 2 numbers"):
         TableGeometry(center_xy=[0.0, 0.0], size_xy=(1.0, 1.0), thickness=0.1, top_z=0.0)  # type: ignore[arg-type]
+
+
+def test_the_cell_described_in_the_docs_parses(tmp_path: Path) -> None:
+    text = (REPO / "docs" / "backends.md").read_text()
+    (example,) = [block.split("```")[0] for block in text.split("```yaml\n")[1:] if block.startswith("# cell.yaml")]
+    path = tmp_path / "cell.yaml"
+    path.write_text(example)
+    cell = load_workspace(path)
+    assert cell.container is not None
+    assert [box.name for box in cell.obstacles] == ["pillar"]
+    assert cell.camera("side").fixed
+    path.write_text(example.replace("depth: 0.09", "depth: 0.3"))
+    with pytest.raises(WorkspaceError) as caught:
+        load_workspace(path)
+    assert f"{path}: container.depth: must be at most the radius (0.24: a bowl no deeper than a hemisphere), got 0.3" == str(caught.value)
