@@ -19,11 +19,12 @@ bench                       everything: the evaluation layer, the only code besi
 trees                       nothing (tree files are data)
 ==========================  ==================================================================
 
-``backends`` is the contract (protocols, data types, the workspace description, robot models,
-object databases); a backend implementation (``backends.sim``, and later ``backends.hiro``,
+``backends`` is the contract (protocols, data types, the workspace description in
+``backends/workspace/``, robot models, object databases); a backend implementation (``backends.sim``, and later ``backends.hiro``,
 ``backends.mico2``, ``backends.faults``) is a layer of its own that may use the contract and the
 driver kit, and no other layer may import an implementation. A new package under ``backends/`` or
-``skills/`` is an implementation or a paper's package by these rules without editing this table.
+``skills/`` is an implementation or a paper's package by these rules without editing this table
+(a package that belongs to the contract is named in :data:`CONTRACT_PACKAGES`).
 
 ``clutterbt architecture`` prints the edges with their counts, writes the graph (``--dot PATH``,
 ``--svg PATH`` with graphviz), and exits 1 when an edge breaks a rule, naming the file, the line and
@@ -48,6 +49,8 @@ PACKAGES: tuple[str, ...] = ("executive", "backends", "skills", "bench", "trees"
 """The project's folders installed as ``clutterbt.<folder>``."""
 
 CONTRACT = "backends"
+CONTRACT_PACKAGES: tuple[str, ...] = ("workspace",)
+"""Packages under ``backends/`` that are part of the contract, not implementations."""
 DRIVER_KIT = "backends.driver"
 SKILLS_CORE = "skills.core"
 
@@ -106,6 +109,8 @@ def layer_of(module: str, root: Path) -> str:
     ``backends.types`` (a module, not a package, under ``backends/``) -> ``backends``.
     """
     parts = module.split(".")
+    if parts[0] == "backends" and len(parts) > 1 and parts[1] in CONTRACT_PACKAGES:
+        return "backends"
     if parts[0] in ("backends", "skills") and len(parts) > 1 and (root / parts[0] / parts[1]).is_dir():
         return f"{parts[0]}.{parts[1]}"
     return parts[0]
@@ -192,7 +197,7 @@ def layers(root: Path) -> list[str]:
     """
     found = set(PACKAGES) - {"skills"}
     for parent in ("backends", "skills"):
-        found |= {f"{parent}.{d.name}" for d in (root / parent).iterdir() if (d / "__init__.py").is_file()}
+        found |= {f"{parent}.{d.name}" for d in (root / parent).iterdir() if (d / "__init__.py").is_file() and layer_of(f"{parent}.{d.name}", root) != parent}
     return sorted(found, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
 
 

@@ -15,7 +15,7 @@ import py_trees
 import pybullet as p
 import pytest
 from clutterbt.backends.types import ActionStatus
-from clutterbt.backends.workspace import BIN
+from clutterbt.backends.workspace import shipped_workspace
 from clutterbt.executive.testing import NodeHarness, tick_node
 from clutterbt.skills.find_in_bin.handling.place import PlaceParams
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
@@ -25,6 +25,8 @@ AWAY = (5.0, 5.0, -5.0)
 CUBE = 1
 LOOK_AT = [0.70, -0.05, 0.05]
 VERIFY = {"arm": "right", "camera": "head", "look_at": LOOK_AT}
+BIN = shipped_workspace("bin").container
+assert BIN is not None
 
 
 @pytest.fixture(autouse=True)
