@@ -197,7 +197,11 @@ def layers(root: Path) -> list[str]:
     """
     found = set(PACKAGES) - {"skills"}
     for parent in ("backends", "skills"):
-        found |= {f"{parent}.{d.name}" for d in (root / parent).iterdir() if (d / "__init__.py").is_file() and layer_of(f"{parent}.{d.name}", root) != parent}
+        found |= {
+            f"{parent}.{d.name}"
+            for d in (root / parent).iterdir()
+            if (d / "__init__.py").is_file() and layer_of(f"{parent}.{d.name}", root) != parent
+        }
     return sorted(found, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
 
 
