@@ -5,7 +5,12 @@ kind's own fields. Kinds written by the runner: ``tree`` (the structure, first l
 ``start``, ``status`` (a node's status or feedback message changed: ``node``, ``old``,
 ``new``, ``feedback``),
 ``write`` (a blackboard write), ``log``, ``error``, ``halt`` and ``end``. Backends add
-``command``, ``result`` and ``fault``. Large values are summarised (:func:`summarise`).
+``command``, ``result`` and ``fault``; nodes add their own kinds.
+
+Large values are summarised (:func:`summarise`) so a line stays small, unless the emitter wraps a
+field's value in :func:`verbatim`: then it is written whole (:func:`whole`), however long. The
+emitter chooses, field by field; the log knows no event kinds (the runner's tree structure is
+one such field, so replay and the report see every node).
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import json
 import math
 import sys
 from contextlib import nullcontext
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
@@ -73,6 +79,46 @@ def summarise(value: Any, depth: int = 0) -> Any:
     return _cut_repr(value)
 
 
+@dataclass(frozen=True)
+class Verbatim:
+    """A field value the run log writes whole (:func:`whole`), not summarised: make one with :func:`verbatim`."""
+
+    value: Any
+
+
+def verbatim(value: Any) -> Verbatim:
+    """Mark ``value`` to be logged whole: ``self.emit("sweep_plan", path=verbatim(path))``.
+
+    For what a reader needs complete (a tree's structure for replay, a sweep's waypoints for the
+    report). Keep it to data of bounded size: every item is written.
+    """
+    return Verbatim(value)
+
+
+def whole(value: Any) -> Any:
+    """``value`` as JSON-able data, nothing cut: what :class:`Verbatim` fields are written as.
+
+    Arrays (``shape`` and ``dtype``) become nested lists (``tolist()``), tuples and sets lists,
+    mapping keys strings, dataclasses mappings of their fields, enums their value, non-finite
+    floats strings; anything else its full ``repr``.
+    """
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else str(value)
+    if isinstance(value, enum.Enum):
+        return whole(value.value) if isinstance(value.value, (str, int, float)) else value.name
+    if hasattr(value, "shape") and hasattr(value, "dtype") and hasattr(value, "tolist"):
+        return whole(value.tolist())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: whole(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): whole(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, set, frozenset)):
+        return [whole(v) for v in value]
+    return repr(value)
+
+
 def _cut_repr(value: Any) -> str:
     """``repr(value)`` cut to :data:`MAX_TEXT` characters, large arrays in it summarised (see :data:`REPR_ARRAY_THRESHOLD`)."""
     # Only when numpy is loaded (no numpy, no arrays): the executive itself does not import it.
@@ -107,19 +153,14 @@ class EventLog:
         """Stamp events with ``clock.now()`` from now on."""
         self._clock = clock
 
-    VERBATIM_EVENTS = frozenset({"tree", "perception", "sweep_plan", "verification_view"})
-    """Events whose fields are JSON-ready and written whole, not summarised: a tree's structure must be
-    complete for replay and the report (a 59-node tree was cut at 32), and so must a sweep's path."""
-
     def emit(self, event: str, **fields: Any) -> None:
-        """Record one event (fields are summarised, except for :attr:`VERBATIM_EVENTS`)."""
+        """Record one event: each field summarised (:func:`summarise`), or written whole when wrapped in :func:`verbatim`."""
         self.counts[event] = self.counts.get(event, 0) + 1
         record: dict[str, Any] = {"event": event, "tick": self.tick}
         if self._clock is not None:
             record["t"] = round(float(self._clock.now()), 6)
-        verbatim = event in self.VERBATIM_EVENTS
         for key, value in fields.items():
-            record[key] = value if verbatim else summarise(value)
+            record[key] = whole(value.value) if isinstance(value, Verbatim) else summarise(value)
         for listener in self.listeners:
             listener(record)
         if self._file is not None:

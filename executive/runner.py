@@ -31,7 +31,7 @@ from .errors import UsageError
 from .render import RenderError, dot_available, render_to
 from .report import report_failed, write_report
 from .resources import RunResources
-from .runlog import EventLog, summarise
+from .runlog import EventLog, summarise, verbatim
 from .treeview import ShapeNode, text_tree
 
 EXIT_SUCCESS, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -150,7 +150,8 @@ class Runner:
         if self._is_setup:
             return
         self.log.open()
-        self.log.emit("tree", name=self.built.resolved.name, nodes=[n.to_json() for n in self.shape], mocked=self.built.mocked)
+        # The structure is written whole, however large the tree: replay and the report need every node.
+        self.log.emit("tree", name=self.built.resolved.name, nodes=verbatim([n.to_json() for n in self.shape]), mocked=self.built.mocked)
         if self.backend is not None:
             self.backend.attach_event_sink(self.log)
         artifacts = self.settings.out_dir / "artifacts" if self.settings.out_dir is not None else None

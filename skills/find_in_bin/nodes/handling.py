@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from clutterbt.backends.protocols import ActionHandle
 from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
+from clutterbt.executive.runlog import verbatim
 from clutterbt.skills.core.nodes.base import ActionNode, PlannerNode
 from clutterbt.skills.core.nodes.suction import SEALED_BELOW_KPA
 from clutterbt.skills.core.planning.commands import PlanFailure
@@ -124,7 +125,7 @@ class PlanSweep(PlannerNode):
             candidate=motion.candidate.label,
             criterion=criterion,
             score_cm3=score * 1e6,
-            path=np.asarray(motion.candidate.edge_path).tolist(),
+            path=verbatim(np.asarray(motion.candidate.edge_path)),  # every waypoint: the report draws the path
         )
         self.feedback_message = f"sweep {motion.candidate.label}: {score * 1e6:.0f} cm^3 by criterion {criterion}"
         return Status.SUCCESS
@@ -301,4 +302,4 @@ class VerifyHeld(ActionNode, PlannerNode):
             {"kind": i.surface.kind, "fit": None if i.fit is None else i.fit.shape, "top": sorted(i.probabilities.items(), key=lambda kv: -kv[1])[:3]}
             for i in view.surfaces
         ]
-        self.emit("verification_view", image=path, colour=view.colour, surfaces=surfaces, probabilities=view.probabilities)
+        self.emit("verification_view", image=path, colour=view.colour, surfaces=verbatim(surfaces), probabilities=verbatim(view.probabilities))

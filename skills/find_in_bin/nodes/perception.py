@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from clutterbt.executive.node import Node
+from clutterbt.executive.runlog import verbatim
 from clutterbt.skills.core.nodes.base import RobotNode
 from clutterbt.skills.find_in_bin.perception.pipeline import PerceptionError, PerceptionParams, estimate_scene
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
@@ -79,15 +80,16 @@ class Perceive(RobotNode):
             }
             for o in scene.objects
         ]
+        # Written whole (verbatim): the report projects plans with the camera and lists every object.
         self.emit(
             "perception",
             image=image,
             overlay=overlay,
             camera=frame.camera,
-            K=frame.K.tolist(),
-            T_world_camera=frame.T_world_camera.tolist(),
+            K=verbatim(frame.K),
+            T_world_camera=verbatim(frame.T_world_camera),
             size=[int(frame.depth.shape[1]), int(frame.depth.shape[0])],
-            objects=objects,
+            objects=verbatim(objects),
         )
 
 
