@@ -1,11 +1,13 @@
 """Registries of node types, backends, CLI commands and benchmarks, filled from entry points.
 
-Packages extend clutterbt through four entry-point groups (see docs/extending.md):
+Packages extend clutterbt through five entry-point groups (see docs/extending.md):
 
 - ``clutterbt.nodes``: a callable ``register(registry: NodeRegistry) -> None``;
 - ``clutterbt.backends``: a backend factory ``(options) -> Backend``;
 - ``clutterbt.commands``: a :class:`~.cli.plugin.Command`;
-- ``clutterbt.benchmarks``: a :class:`~.bench.base.Benchmark`.
+- ``clutterbt.benchmarks``: a :class:`~.bench.base.Benchmark`;
+- ``clutterbt.report``: a callable ``contribute(run, page) -> None`` adding sections to
+  ``report.html`` (:mod:`.report.contrib`).
 
 Node types come only from here, never from importing a name written in a tree file.
 """
@@ -30,6 +32,7 @@ NODES_GROUP = "clutterbt.nodes"
 BACKENDS_GROUP = "clutterbt.backends"
 COMMANDS_GROUP = "clutterbt.commands"
 BENCHMARKS_GROUP = "clutterbt.benchmarks"
+REPORT_GROUP = "clutterbt.report"
 
 _TYPE_NAME_RE = re.compile(r"^[A-Z][A-Za-z0-9_]*$")
 _PORT_NAME_RE = re.compile(r"^[a-z_][a-z0-9_]*$")

@@ -1,0 +1,1 @@
+"""The report's own sections, which need nothing but the run folder: header, tree, timeline, problems, figures, log."""
