@@ -14,15 +14,26 @@ or ``--max-sim-s`` of sim time pass. Each episode runs in its own spawned worker
 pybullet client and one EGL renderer per process); with ``--workers 1`` episodes run in this
 process (the tests do that).
 
-Per episode the worker measures the wall time of the run split by stage, exclusively (a nested
-region's time counts to the inner stage only, see :class:`StageClock`):
+Per episode the worker splits the wall time of the run by stage, from the per-node timing the
+runner records in every run (``RunResult.timing``, the same figures as ``summary.json``'s
+``timing``: each node's own wall time in its ticks, and the clock's ``advance``;
+:mod:`clutterbt.executive.timing`), mapped by node type (:func:`stage_of`, :func:`stage_split`):
 
-- ``physics``: ``SimBackend.advance`` (the runner's clock steps; trajectories execute in it);
-- ``perception``: camera captures (render + noise model), ``estimate_scene`` in ``Perceive``,
-  ``identify_held`` / ``verify_held`` in ``VerifyHeld``;
-- ``planning``: the ``update`` of PlanSuction, PlanSweep, PlanPlaceAside, PlanHome, SelectLiftable
-  and VerifyHeld's view planning (``_plan_views``), including each node's first-use planning scene;
-- ``executive``: the rest of the run (ticking, blackboard, run log, reports).
+- ``perception``: the nodes of type ``Perceive`` and ``VerifyHeld`` (capture, render and noise
+  model, ``estimate_scene``; VerifyHeld's captures, ``identify_held``, ``verify_held`` and its
+  presentation planning);
+- ``planning``: the nodes whose type starts with ``Plan`` (PlanSuction, PlanSweep, PlanPlaceAside,
+  PlanHome) and ``SelectLiftable``, including each one's first-use planning scene;
+- ``physics``: the backend's ``advance`` between ticks (``SimBackend.advance``: physics steps, in
+  which trajectories execute);
+- ``executive``: the rest of the run's wall time (every other node, ticking, blackboard, run log,
+  set-up, and with ``--keep-runs`` the run folder and its report).
+
+Before this split was read from the run's timing, the benchmark patched those functions' class
+attributes while a run ran, and VerifyHeld was split: its presentation planning counted as
+planning, its captures and identification as perception. It now counts to perception whole (in
+the demo episode its presentation planning was 31 ms of its 364 ms), and a node's initialise and
+terminate count with its update.
 
 JSON keys: docs/benchmarks.md, section "find-in-bin".
 """
@@ -30,18 +41,16 @@ JSON keys: docs/benchmarks.md, section "find-in-bin".
 from __future__ import annotations
 
 import argparse
-import functools
 import math
 import random
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any, Literal, TypeAlias, TypeVar
+from typing import Any, Literal, TypeAlias
 
 from clutterbt.executive.bench.base import BenchResult, available_cpus, median, progress_bar
 from clutterbt.executive.errors import UsageError
@@ -57,17 +66,17 @@ __all__ = [
     "EpisodeTask",
     "FindInBinBench",
     "PaperRow",
-    "StageClock",
     "aggregate",
     "choose_target",
     "configs_for",
     "run_episode",
+    "stage_of",
+    "stage_split",
     "wilson_interval",
 ]
 
 Policy: TypeAlias = Literal["proposed", "simple"]
 Stage: TypeAlias = Literal["perception", "planning", "physics", "executive"]
-F = TypeVar("F", bound=Callable[..., Any])
 
 STAGES: tuple[Stage, ...] = ("perception", "planning", "physics", "executive")
 """The wall-time stages of an episode, in table order."""
@@ -326,96 +335,41 @@ def goal_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, An
     return notes
 
 
-# -- timing stages (in the worker) -----------------------------------------------------------
+# -- timing stages (pure) -------------------------------------------------------------------
+
+PERCEPTION_TYPES = frozenset({"Perceive", "VerifyHeld"})
+"""Node types whose own time is perception."""
+PLANNING_TYPES = frozenset({"SelectLiftable"})
+"""Node types whose own time is planning, besides those named ``Plan*``."""
 
 
-class StageClock:
-    """Exclusive wall time per stage: time goes to the innermost open region, else to ``executive``.
+def stage_of(node_type: str) -> Stage:
+    """The stage a node type's own time counts to: ``perception``, ``planning`` or ``executive`` (see the module docstring).
 
-    Regions nest (VerifyHeld's view planning captures a frame: that capture counts as perception,
-    not planning), so the stages sum to the wall time between :meth:`start` and :meth:`stop`.
+    A mock (``mock of Perceive``) does no perception: it is the executive's.
     """
-
-    def __init__(self, now: Callable[[], float] = time.perf_counter) -> None:
-        self._now = now
-        self._stack: list[Stage] = []
-        self._mark = 0.0
-        self.seconds: dict[Stage, float] = dict.fromkeys(STAGES, 0.0)
-
-    def _charge(self) -> None:
-        now = self._now()
-        self.seconds[self._stack[-1] if self._stack else "executive"] += now - self._mark
-        self._mark = now
-
-    def start(self) -> None:
-        """Zero every stage and start counting (the time until a region opens is the executive's)."""
-        self.seconds = dict.fromkeys(STAGES, 0.0)
-        self._stack.clear()
-        self._mark = self._now()
-
-    def stop(self) -> dict[Stage, float]:
-        """Charge the time since the last mark; the seconds per stage."""
-        self._charge()
-        return dict(self.seconds)
-
-    def wrap(self, stage: Stage, function: F) -> F:
-        """``function`` with its wall time charged to ``stage`` (exclusive of nested regions)."""
-
-        @functools.wraps(function)
-        def timed(*args: Any, **kwargs: Any) -> Any:
-            self._charge()
-            self._stack.append(stage)
-            try:
-                return function(*args, **kwargs)
-            finally:
-                self._charge()
-                self._stack.pop()
-
-        return timed  # type: ignore[return-value]
+    if node_type in PERCEPTION_TYPES:
+        return "perception"
+    if node_type.startswith("Plan") or node_type in PLANNING_TYPES:
+        return "planning"
+    return "executive"
 
 
-def _stage_targets() -> list[tuple[Any, str, Stage]]:
-    """(owner, attribute, stage) of every function the stage split wraps (modules imported here: heavy)."""
-    from clutterbt.backends.sim.backend import SimBackend  # noqa: PLC0415 - heavy: imported when run
-    from clutterbt.backends.sim.camera import SimCamera  # noqa: PLC0415
-    from clutterbt.skills.core.nodes import motion as motion_nodes  # noqa: PLC0415
-    from clutterbt.skills.find_in_bin.handling import present  # noqa: PLC0415
-    from clutterbt.skills.find_in_bin.nodes import handling as planning_nodes  # noqa: PLC0415
-    from clutterbt.skills.find_in_bin.nodes import perception as perception_nodes  # noqa: PLC0415
-    from clutterbt.skills.find_in_bin.perception import held  # noqa: PLC0415
+def stage_split(timing: Mapping[str, Any], wall_s: float) -> dict[Stage, float]:
+    """Wall seconds per stage of a run of ``wall_s`` seconds, from its ``timing`` (``RunResult.timing`` or ``summary.json``'s).
 
-    planners = ("PlanSuction", "PlanSweep", "PlanPlaceAside", "SelectLiftable")
-    return [
-        (SimBackend, "advance", "physics"),
-        (SimCamera, "capture", "perception"),
-        # Perceive calls the name bound in its module; VerifyHeld imports held's functions when it runs.
-        (perception_nodes, "estimate_scene", "perception"),
-        (held, "identify_held", "perception"),
-        (held, "verify_held", "perception"),
-        *((getattr(planning_nodes, name), "update", "planning") for name in planners),
-        (motion_nodes.PlanHome, "update", "planning"),
-        # VerifyHeld imports the presentation planner when it runs.
-        (present, "plan_presentation", "planning"),
-    ]
-
-
-@contextmanager
-def timed_stages(clock: StageClock) -> Iterator[StageClock]:
-    """Wrap the stage functions (:func:`_stage_targets`) for the duration; restored afterwards.
-
-    Class attributes are patched, so this is process-wide: fine in a worker that runs one episode
-    at a time, and restored so an in-process run leaves nothing behind.
+    ``perception`` and ``planning`` sum the own time of their node types (``timing["by_type"]``),
+    ``physics`` is the clock's advance (``advance_s``) and ``executive`` the rest of ``wall_s`` (at
+    least 0), so the stages sum to ``wall_s``.
     """
-    saved: list[tuple[Any, str, Any]] = []
-    try:
-        for owner, attribute, stage in _stage_targets():
-            original = owner.__dict__[attribute] if isinstance(owner, type) else getattr(owner, attribute)
-            saved.append((owner, attribute, original))
-            setattr(owner, attribute, clock.wrap(stage, original))
-        yield clock
-    finally:
-        for owner, attribute, original in reversed(saved):
-            setattr(owner, attribute, original)
+    seconds: dict[Stage, float] = dict.fromkeys(STAGES, 0.0)
+    for node_type, spent in dict(timing.get("by_type") or {}).items():
+        stage = stage_of(str(node_type))
+        if stage != "executive":
+            seconds[stage] += float(spent)
+    seconds["physics"] = float(timing.get("advance_s") or 0.0)
+    seconds["executive"] = max(wall_s - seconds["perception"] - seconds["planning"] - seconds["physics"], 0.0)
+    return seconds
 
 
 # -- one episode (in the worker) -------------------------------------------------------------
@@ -473,12 +427,10 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 render=out_dir is not None,
             )
             runner = Runner(build_tree(loaded), backend=backend, settings=settings)
-            clock = StageClock()
             start_sim = backend.now()
-            with timed_stages(clock):
-                clock.start()
-                result = runner.run()
-                stages = clock.stop()
+            start_wall = time.perf_counter()
+            result = runner.run()
+            stages = stage_split(result.timing, time.perf_counter() - start_wall)
             storage = py_trees.blackboard.Blackboard.storage
             held_body = backend.suction_attached()
             held_object = next((o for o in oracle.objects if o.body_id == held_body), None)
@@ -534,7 +486,7 @@ def collect(
     skipped: list[int] = []
     next_seed = seed
     # One process per episode (max_tasks_per_child=1): a fresh pybullet client and EGL renderer each
-    # time, and no state (blackboard, patched stage timers, planner caches) carried between episodes.
+    # time, and no state (blackboard, planner caches) carried between episodes.
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), max_tasks_per_child=1) if workers > 1 else None
     try:
         with progress_bar(

@@ -4,7 +4,8 @@ One run: set every node up with the clock, backend and log; then tick, advance t
 clock (``backend.advance(dt)``: physics in simulation), tick again, until the root
 succeeds or fails, the maximum duration passes, or SIGINT/SIGTERM arrives. On anything
 but success or failure every RUNNING node is halted (``terminate`` cancels its backend
-action) and the run still writes its log, summary and diagrams.
+action) and the run still writes its log, summary and diagrams. Each node's own wall time
+and the clock's ``advance`` are added up as it goes (:mod:`.timing`).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from .render import RenderError, dot_available, render_to
 from .report import report_failed, write_report
 from .resources import RunResources
 from .runlog import EventLog, summarise, verbatim
+from .timing import NodeTimer, RunTiming
 from .treeview import ShapeNode, text_tree
 
 EXIT_SUCCESS, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -63,6 +65,8 @@ class RunResult:
     actions: dict[str, int] = field(default_factory=dict)
     bad_input: bool = False
     """The run could not go on because of the user's input (e.g. a node needs a backend and there is none)."""
+    timing: dict[str, Any] = field(default_factory=dict)
+    """Where the wall time went: each node's own seconds, the clock's ``advance`` (:meth:`.timing.RunTiming.to_json`)."""
 
     @property
     def exit_code(self) -> int:
@@ -86,20 +90,6 @@ def shape_of(built: BuiltTree) -> list[ShapeNode]:
     for path, behaviour in built.nodes:
         shape.append(ShapeNode(path, behaviour.name, built.kinds[path], built.types[path], parents.get(id(behaviour))))
     return shape
-
-
-class _TickedCollector(py_trees.visitors.VisitorBase):
-    """Remembers which behaviours were ticked in the current tick."""
-
-    def __init__(self) -> None:
-        super().__init__(full=False)
-        self.ticked: list[py_trees.behaviour.Behaviour] = []
-
-    def initialise(self) -> None:
-        self.ticked.clear()
-
-    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
-        self.ticked.append(behaviour)
 
 
 def _raising_node(tb: TracebackType | None, nodes: set[int]) -> py_trees.behaviour.Behaviour | None:
@@ -134,8 +124,10 @@ class Runner:
         self._last_feedback: list[str] = [""] * len(self._paths)
         self._halted: tuple[dict[str, str], dict[str, str], str] | None = None
         self._index = {id(b): i for i, b in enumerate(self._behaviours)}
-        self._collector = _TickedCollector()
+        self._types = [built.types[path] for path in self._paths]
+        self._collector = NodeTimer(self._index)
         self.built.tree.add_visitor(self._collector)
+        self.timing = RunTiming.for_nodes(len(self._paths))
         self.ticks = 0
         self.actions: dict[str, int] = {}
         self._stop_reason: str | None = None
@@ -163,11 +155,17 @@ class Runner:
         self._stop_reason = reason
 
     def tick(self) -> Status:
-        """Tick once and record what changed; returns the root's status."""
+        """Tick once and record what changed (and each node's own wall time); returns the root's status."""
         self.ticks += 1
         self.log.tick = self.ticks
-        self.built.tree.tick()
+        started = time.perf_counter()
+        try:
+            self.built.tree.tick()
+        finally:  # a tick that raised still counts, up to the node that raised
+            ticked = time.perf_counter()
+            self.timing.add_tick(self.ticks, ticked - started, self._collector.own, self._paths)
         self._record(self._collector.ticked)
+        self.timing.record_seconds += time.perf_counter() - ticked
         return self.built.root.status
 
     def _record(self, ticked: list[py_trees.behaviour.Behaviour]) -> None:
@@ -232,14 +230,19 @@ class Runner:
             finally:
                 wall = time.monotonic() - started_wall
                 clock_time = self._safe_now() - start_clock
+                timing = self.timing_json()
                 result = RunResult(
-                    outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions), bad_input
+                    outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions), bad_input, timing
                 )
                 self._shutdown_nodes()
-                self.log.emit("end", outcome=outcome, reason=reason, ticks=self.ticks, clock_time=clock_time, wall_time=wall)
+                self.log.emit("end", outcome=outcome, reason=reason, ticks=self.ticks, clock_time=clock_time, wall_time=wall, timing=verbatim(timing))
                 self.log.close()
                 self._write_outputs(result, started_at)
         return result
+
+    def timing_json(self) -> dict[str, Any]:
+        """The run's timing so far as JSON (:meth:`.timing.RunTiming.to_json`): per node path and per node type."""
+        return self.timing.to_json(self._paths, self._types)
 
     def _shutdown_nodes(self) -> None:
         """Let every node release what it holds (py_trees' ``shutdown``), then close the run's shared resources.
@@ -273,7 +276,9 @@ class Runner:
                 reason = f"maximum duration of {limit:g} s reached"
                 self.halt(reason)
                 return "TIMEOUT", reason
+            started = time.perf_counter()
             self.clock.advance(period)
+            self.timing.add_advance(time.perf_counter() - started)
             self.log.flush()
 
     def _reason(self, status: Status) -> str:
@@ -373,6 +378,7 @@ class Runner:
             "seed": backend_info.get("seed"),
             "mocked": self.built.mocked,
             "events": dict(sorted(self.log.counts.items())),
+            "timing": result.timing,
             "warnings": warnings,
         }
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")

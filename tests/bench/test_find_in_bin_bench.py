@@ -1,4 +1,4 @@
-"""``clutterbt bench find-in-bin``: the pure parts (interval, aggregation, tables, targets, stage clock, scheduling) and one short sim run.
+"""``clutterbt bench find-in-bin``: the pure parts (interval, aggregation, tables, targets, stage split, scheduling) and one short sim run.
 
 The benchmark object is run in-process (its entry point is registered in pyproject by the lead).
 """
@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -18,12 +17,13 @@ from clutterbt.bench.find_in_bin import (
     STAGES,
     EpisodeRecord,
     EpisodeTask,
-    StageClock,
     aggregate,
     choose_target,
     collect,
     configs_for,
     failure_kind,
+    stage_of,
+    stage_split,
     wilson_interval,
 )
 from clutterbt.executive.errors import UsageError
@@ -126,36 +126,26 @@ def test_choose_target_is_seeded_and_respects_hidden() -> None:
     assert choose_target([], 0) is None
 
 
-# -- stage clock -----------------------------------------------------------------------------
+# -- stage split -----------------------------------------------------------------------------
 
 
-def test_stage_clock_charges_the_innermost_region() -> None:
-    ticks: Iterator[float] = iter([0.0, 1.0, 3.0, 4.0, 6.0, 10.0])
-    clock = StageClock(now=lambda: next(ticks))
-
-    def capture() -> None:
-        pass  # charged 3.0 -> 4.0
-
-    def plan() -> None:
-        timed_capture()  # planning 1.0 -> 3.0, then 4.0 -> 6.0
-
-    timed_capture = clock.wrap("perception", capture)
-    timed_plan = clock.wrap("planning", plan)
-    clock.start()  # 0.0
-    timed_plan()
-    seconds = clock.stop()  # 10.0
-    assert seconds == {"perception": 1.0, "planning": 4.0, "physics": 0.0, "executive": 5.0}
-    assert sum(seconds.values()) == 10.0
+def test_node_types_map_to_stages() -> None:
+    assert [stage_of(t) for t in ("Perceive", "VerifyHeld")] == ["perception", "perception"]
+    assert {stage_of(t) for t in ("PlanSuction", "PlanSweep", "PlanPlaceAside", "PlanHome", "SelectLiftable")} == {"planning"}
+    assert {stage_of(t) for t in ("ExecuteTrajectory", "TargetFound", "sequence", "mock of Perceive")} == {"executive"}
 
 
-def test_timed_stages_restores_what_it_wrapped() -> None:
-    targets = fib._stage_targets()
-    before = [(owner, name, owner.__dict__[name] if isinstance(owner, type) else getattr(owner, name)) for owner, name, _ in targets]
-    with fib.timed_stages(StageClock()):
-        assert all(getattr(owner, name) is not original for owner, name, original in before)
-    for owner, name, original in before:
-        now = owner.__dict__[name] if isinstance(owner, type) else getattr(owner, name)
-        assert now is original
+def test_the_stage_split_is_read_from_the_run_timing() -> None:
+    """The figures as summary.json's ``timing`` holds them: own seconds per node type, the clock's advance."""
+    timing = {
+        "by_type": {"Perceive": 0.5, "VerifyHeld": 0.25, "PlanSuction": 0.2, "SelectLiftable": 0.05, "ExecuteTrajectory": 0.1, "sequence": 0.01},
+        "advance_s": 5.0,
+    }
+    stages = stage_split(timing, 7.0)
+    assert stages == pytest.approx({"perception": 0.75, "planning": 0.25, "physics": 5.0, "executive": 1.0})
+    assert sum(stages.values()) == pytest.approx(7.0)
+    assert stage_split({}, 2.0) == {"perception": 0.0, "planning": 0.0, "physics": 0.0, "executive": 2.0}, "a run without timing is all executive"
+    assert stage_split(timing, 1.0)["executive"] == 0.0, "never negative"
 
 
 # -- scheduling ------------------------------------------------------------------------------
@@ -218,6 +208,10 @@ def test_smoke_run_records_the_episode(tmp_path: Path) -> None:
     assert episode["sim_s"] == pytest.approx(2.0, abs=0.1)
     assert set(episode["target"]) == {"model", "colour"}
     assert (tmp_path / "proposed-seed0" / "report.html").is_file()
+    summary = json.loads((tmp_path / "proposed-seed0" / "summary.json").read_text(encoding="utf-8"))
+    split = stage_split(summary["timing"], summary["wall_time_s"])
+    assert split["physics"] == summary["timing"]["advance_s"] > 0, "2 s of sim time is physics"
+    assert split["perception"] > 0, "the first Perceive ran"
 
 
 def test_sim_options_are_checked_by_the_sim_backend() -> None:
