@@ -64,26 +64,60 @@ def run_tree(
     """
     loaded = tree if isinstance(tree, LoadedTree) else load_tree(tree, registry=registry, params=params, set_text=set_text)
     config = loaded.resolved.run
-    built: BuiltTree = build_tree(loaded, mocks=mocks)
-    name = backend if isinstance(backend, str) else (config.backend if backend is None else None)
-    owned: Backend | None = None
-    if name is not None:
-        owned = create_backend(name, {**config.backend_options, **(backend_options or {})})
-    elif backend_options:
-        raise UsageError("backend options were given, but no backend")
-    active = owned if owned is not None else (backend if not isinstance(backend, str) else None)
     settings = RunSettings(
         tick_period=tick_period or config.tick_period or DEFAULT_TICK_PERIOD,
         max_duration=max_duration or config.max_duration,
         out_dir=Path(out_dir) if out_dir is not None else None,
         render=render,
     )
+    result, _ = run_loaded(
+        loaded,
+        settings,
+        backend=config.backend if backend is None else backend,
+        backend_options=backend_options,
+        clock=clock,
+        mocks=mocks,
+        on_event=on_event,
+    )
+    return result
+
+
+def settings_of(loaded: LoadedTree, out_dir: Path | None = None, render: bool = True) -> RunSettings:
+    """The settings of the tree's ``run:`` section (tick period, default 0.05 s, and maximum duration), as ``clutterbt run`` uses them."""
+    config = loaded.resolved.run
+    return RunSettings(tick_period=config.tick_period or DEFAULT_TICK_PERIOD, max_duration=config.max_duration, out_dir=out_dir, render=render)
+
+
+def run_loaded(
+    loaded: LoadedTree,
+    settings: RunSettings,
+    *,
+    backend: str | Backend | None = None,
+    backend_options: Mapping[str, Any] | None = None,
+    clock: str | Clock = "wall",
+    mocks: Sequence[MockRule] = (),
+    on_event: Callable[[dict[str, Any]], None] | None = None,
+) -> tuple[RunResult, Runner]:
+    """Build a loaded tree with ``mocks`` and run it with ``settings``: the one implementation of every ``run_tree``.
+
+    ``backend`` is a backend object, the name of an installed one (created with the tree's
+    ``run.backend_options`` and ``backend_options`` over them, and closed after the run), or None
+    for none (the tree's ``run.backend`` is not looked at here). Without a backend the run's clock
+    is ``clock``. Returns how the run ended and the runner (its ticks, actions and timing).
+    """
+    built: BuiltTree = build_tree(loaded, mocks=mocks)
+    owned: Backend | None = None
+    if isinstance(backend, str):
+        owned = create_backend(backend, {**loaded.resolved.run.backend_options, **(backend_options or {})})
+    elif backend_options:
+        raise UsageError("backend options were given, but no backend")
+    active = owned if owned is not None else backend if not isinstance(backend, str) else None
     the_clock = None if active is not None else (default_clock(clock) if isinstance(clock, str) else clock)
     try:
         runner = Runner(built, backend=active, clock=the_clock, settings=settings)
         if on_event is not None:
             runner.log.listeners.append(on_event)
-        return runner.run()
+        return runner.run(), runner
     finally:
         if owned is not None:
             owned.close()

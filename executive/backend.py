@@ -8,7 +8,7 @@ point names a factory ``(options: dict[str, str | Any]) -> Backend``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
 from .errors import ClutterbtError, UsageError
@@ -47,9 +47,6 @@ class Backend(Protocol):
     def close(self) -> None:
         """Release every resource; idempotent."""
         ...
-
-
-BackendFactory = Callable[[Mapping[str, Any]], Backend]
 
 
 def create_backend(name: str, options: Mapping[str, Any]) -> Backend:

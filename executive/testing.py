@@ -22,6 +22,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from .api import run_loaded, settings_of
 from .build import BuiltTree, MockRule, build_tree
 from .check import check_tree
 from .clock import Clock, VirtualClock
@@ -31,7 +32,7 @@ from .nodes import parse_status
 from .registry import NodeRegistry
 from .resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
 from .resources import RunResources
-from .runner import DEFAULT_TICK_PERIOD, Runner, RunResult, RunSettings
+from .runner import Runner, RunResult, RunSettings
 from .spec import NodeKind, RunConfig, TreeSpec
 
 _HERE = SourceLocation("<test>")
@@ -172,13 +173,11 @@ def run_tree(
 ) -> tuple[RunResult, Runner]:
     """Load (unless given loaded), build with ``mocks`` and run a tree; a virtual clock by default.
 
-    Without ``settings``, the tree's ``run:`` section gives the tick period and maximum
-    duration, as for ``clutterbt run``; no run folder is written.
+    The same run as :func:`clutterbt.executive.run_tree` (both are :func:`.api.run_loaded`), with
+    test defaults: a virtual clock unless a backend or clock is given, no backend unless one is
+    given (the tree's ``run.backend`` is not created), and the runner returned too. Without
+    ``settings``, the tree's ``run:`` section gives the tick period and maximum duration, as for
+    ``clutterbt run``; no run folder is written.
     """
     loaded = ref if isinstance(ref, LoadedTree) else load_tree(ref, registry=registry, params=params)
-    built = build_tree(loaded, mocks=mocks)
-    if settings is None:
-        config = loaded.resolved.run
-        settings = RunSettings(tick_period=config.tick_period or DEFAULT_TICK_PERIOD, max_duration=config.max_duration, out_dir=None)
-    runner = Runner(built, backend=backend, clock=clock or (None if backend is not None else VirtualClock()), settings=settings)
-    return runner.run(), runner
+    return run_loaded(loaded, settings or settings_of(loaded, out_dir=None), backend=backend, clock=clock or VirtualClock(), mocks=mocks)

@@ -261,3 +261,19 @@ def test_run_tree_applies_the_run_section_of_the_tree(tmp_path: Path) -> None:
     assert result.clock_time == pytest.approx(2.0)
     assert runner.settings.tick_period == 0.5
     assert result.out_dir is None, "no run folder is written without settings"
+
+
+def test_the_testing_run_tree_is_the_api_run_tree_with_test_defaults() -> None:
+    from clutterbt.executive import run_tree as api_run_tree
+
+    ours, runner = run_tree("demo")
+    theirs = api_run_tree("demo", clock="virtual")
+    assert (ours.outcome, ours.reason, ours.ticks, ours.clock_time, ours.statuses) == (
+        theirs.outcome,
+        theirs.reason,
+        theirs.ticks,
+        theirs.clock_time,
+        theirs.statuses,
+    )
+    assert ours.actions == theirs.actions
+    assert set(runner.timing_json()["nodes"]) == set(ours.timing["nodes"])
