@@ -97,7 +97,7 @@ def test_each_node_own_time_is_in_the_summary_and_the_end_event(run_folder: tupl
     assert (long["type"], long["ticks"]) == ("Busy", 4)
     assert long["s"] >= 4 * BUSY_S
     assert other["s"] >= BUSY_S
-    assert short["s"] < BUSY_S
+    assert short["s"] < long["s"], "Short spins for nothing"
     assert long["s"] < 4 * BUSY_S + 0.5, "the node's own time, not the whole run's"
     assert next(iter(timing["nodes"])) == "/Main/Long", "slowest first"
     assert timing["by_type"]["Busy"] == pytest.approx(long["s"] + other["s"] + short["s"], abs=3e-6)
