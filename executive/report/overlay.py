@@ -142,16 +142,20 @@ def figure(image: EmbeddedImage, overlays: Sequence[Overlay], *, key: str, size:
     width, height = size if size is not None else (image.width, image.height)
     if width is None or height is None or width <= 0 or height <= 0:
         return f'<div class="frame"><img src="{image.uri}" alt="{esc(alt)}"></div>'
-    arrow_id = f"{re.sub(r'[^A-Za-z0-9_-]', '-', key)}-arrow"
-    groups = []
-    for overlay in overlays:
+    stem = re.sub(r"[^A-Za-z0-9_-]", "-", key)
+    markers: list[str] = []
+    groups: list[str] = []
+    for number, overlay in enumerate(overlays, start=1):
         colour = overlay.colour if _COLOUR.fullmatch(overlay.colour) else DEFAULT_COLOUR
+        arrow_id = f"{stem}-arrow{number}"
+        # The arrowhead is filled by an inline style: the stylesheet's "fill: none" for shapes would override a fill attribute.
+        if any(isinstance(shape, Polyline) and shape.arrow for shape in overlay.shapes):
+            markers.append(
+                f'<marker id="{arrow_id}" viewBox="0 0 10 10" refX="8" refY="5" markerWidth="4" markerHeight="4" orient="auto-start-reverse">'
+                f'<path d="M0 0 L10 5 L0 10 z" style="fill:{colour};stroke:none"/></marker>'
+            )
         title = f"<title>{esc(overlay.title)}</title>" if overlay.title else ""
         groups.append(f'<g style="--c:{colour}">{title}{"".join(_shape(s, arrow_id, width, height) for s in overlay.shapes)}</g>')
-    svg = (
-        f'<svg class="overlay" viewBox="0 0 {width} {height}" preserveAspectRatio="none">'
-        f'<defs><marker id="{arrow_id}" viewBox="0 0 10 10" refX="8" refY="5" markerWidth="4" markerHeight="4" orient="auto-start-reverse">'
-        f'<path d="M0 0 L10 5 L0 10 z" fill="context-stroke"/></marker></defs>{"".join(groups)}</svg>'
-    )
+    svg = f'<svg class="overlay" viewBox="0 0 {width} {height}" preserveAspectRatio="none"><defs>{"".join(markers)}</defs>{"".join(groups)}</svg>'
     dim = " has-overlays" if groups else ""
     return f'<div class="frame{dim}" style="aspect-ratio:{width}/{height}"><img src="{image.uri}" alt="{esc(alt)}">{svg}</div>'

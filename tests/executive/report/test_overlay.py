@@ -54,8 +54,9 @@ def test_shapes_are_drawn_in_pixels_with_halos_arrows_and_labels_kept_inside() -
         Label((95.0, 1.0), "a <b>"),
     ]
     html = figure(image, [Overlay(shapes, "red; background:url(x)")], key="frame 1")
-    assert '<polyline points="10.0,10.0 90.0,40.0" class="halo"/><polyline points="10.0,10.0 90.0,40.0" marker-end="url(#frame-1-arrow)"/>' in html
-    assert '<marker id="frame-1-arrow"' in html
+    assert '<polyline points="10.0,10.0 90.0,40.0" class="halo"/><polyline points="10.0,10.0 90.0,40.0" marker-end="url(#frame-1-arrow1)"/>' in html
+    assert '<marker id="frame-1-arrow1"' in html
+    assert 'style="fill:#00e5ff;stroke:none"' in html, "the arrowhead in the overlay's colour (a bad colour replaced)"
     assert '<polyline points="0.0,0.0 5.0,5.0" class="dashed"/>' in html
     assert '<text x="83.0" y="14.0" text-anchor="end">a &lt;b&gt;</text>' in html, "near the right edge the label goes left; never above the top"
     assert "url(x)" not in html, "a colour that is not a colour is replaced"
