@@ -9,7 +9,7 @@ the target's model and colour). The tree itself never sees the oracle: it gets t
 
 An episode: the bin scene of a seed (``create({"world": "bin", "seed": s})``), the target chosen,
 then the tree ``find_in_bin`` (policy ``proposed``) or ``find_in_bin_simple`` (policy ``simple``)
-run on that backend by the executive's :class:`~clutterbt.executive.runner.Runner` until it ends
+run on that backend by the executive's :class:`~clutterbt.executive.running.runner.Runner` until it ends
 or ``--max-sim-s`` of sim time pass. Each episode runs in its own spawned worker process task (one
 pybullet client and one EGL renderer per process); with ``--workers 1`` episodes run in this
 process (the tests do that).
@@ -17,7 +17,7 @@ process (the tests do that).
 Per episode the worker splits the wall time of the run by stage, from the per-node timing the
 runner records in every run (``RunResult.timing``, the same figures as ``summary.json``'s
 ``timing``: each node's own wall time in its ticks, and the clock's ``advance``;
-:mod:`clutterbt.executive.timing`), mapped by node type (:func:`stage_of`, :func:`stage_split`):
+:mod:`clutterbt.executive.running.timing`), mapped by node type (:func:`stage_of`, :func:`stage_split`):
 
 - ``perception``: the nodes of type ``Perceive`` and ``VerifyHeld`` (capture, render and noise
   model, ``estimate_scene``; VerifyHeld's captures, ``identify_held``, ``verify_held`` and its
@@ -399,9 +399,9 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
     import py_trees  # noqa: PLC0415 - heavy: imported when run
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.sim.oracle import SimOracle  # noqa: PLC0415 - benchmark-only ground truth
-    from clutterbt.executive.build import build_tree  # noqa: PLC0415
-    from clutterbt.executive.load import load_tree  # noqa: PLC0415
-    from clutterbt.executive.runner import DEFAULT_TICK_PERIOD, Runner, RunSettings  # noqa: PLC0415
+    from clutterbt.executive.loading.load import load_tree  # noqa: PLC0415
+    from clutterbt.executive.running.build import build_tree  # noqa: PLC0415
+    from clutterbt.executive.running.runner import DEFAULT_TICK_PERIOD, Runner, RunSettings  # noqa: PLC0415
 
     config = task.config
     backend = create({**dict(task.sim_options), "world": "bin", "seed": task.seed})

@@ -11,16 +11,15 @@ Importing this package does no I/O; node types and backends are found through en
 points only when a registry is built.
 """
 
+from clutterbt.executive.api import run_tree
+from clutterbt.executive.errors import ClutterbtError, Diagnostic, RegistryError, SourceLocation, TreeError, UsageError
+from clutterbt.executive.loading.load import LoadedTree, load_tree, validate_tree
+from clutterbt.executive.node import Node
+from clutterbt.executive.registry import NodeRegistry
+from clutterbt.executive.running.build import BuiltTree, MockRule, build_tree
+from clutterbt.executive.running.clock import Clock, VirtualClock, WallClock
+from clutterbt.executive.running.runner import Runner, RunResult, RunSettings
 from py_trees.ports import PortInformation
-
-from .api import run_tree
-from .build import BuiltTree, MockRule, build_tree
-from .clock import Clock, VirtualClock, WallClock
-from .errors import ClutterbtError, Diagnostic, RegistryError, SourceLocation, TreeError, UsageError
-from .load import LoadedTree, load_tree, validate_tree
-from .node import Node
-from .registry import NodeRegistry
-from .runner import Runner, RunResult, RunSettings
 
 __all__ = [
     "BuiltTree",

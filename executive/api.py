@@ -14,13 +14,13 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .backend import Backend, create_backend
-from .build import BuiltTree, MockRule, build_tree
-from .clock import Clock
-from .errors import UsageError
-from .load import LoadedTree, load_tree
-from .registry import NodeRegistry
-from .runner import DEFAULT_TICK_PERIOD, Runner, RunResult, RunSettings, default_clock
+from clutterbt.executive.backend import Backend, create_backend
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.loading.load import LoadedTree, load_tree
+from clutterbt.executive.registry import NodeRegistry
+from clutterbt.executive.running.build import BuiltTree, MockRule, build_tree
+from clutterbt.executive.running.clock import Clock
+from clutterbt.executive.running.runner import DEFAULT_TICK_PERIOD, Runner, RunResult, RunSettings, default_clock
 
 
 def run_tree(

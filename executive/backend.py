@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
-from .errors import ClutterbtError, UsageError
-from .registry import BACKENDS_GROUP, load_plugin
+from clutterbt.executive.errors import ClutterbtError, UsageError
+from clutterbt.executive.registry import BACKENDS_GROUP, load_plugin
 
 
 @runtime_checkable

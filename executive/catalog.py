@@ -8,11 +8,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from clutterbt.executive.loading.ptypes import type_name
+from clutterbt.executive.loading.vocabulary import KEYWORDS, REQUIRED
+from clutterbt.executive.registry import NodeRegistry, NodeType
 from py_trees.ports import PortInformation
-
-from .ptypes import type_name
-from .registry import NodeRegistry, NodeType
-from .vocabulary import KEYWORDS, REQUIRED
 
 
 def port_rows(node_type: NodeType) -> list[dict[str, str]]:

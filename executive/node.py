@@ -14,12 +14,11 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import py_trees
+from clutterbt.executive.backend import EventSink
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.resources import RunResources
+from clutterbt.executive.running.clock import Clock
 from py_trees.ports import BehaviourWithPorts
-
-from .backend import EventSink
-from .clock import Clock
-from .errors import UsageError
-from .resources import RunResources
 
 T = TypeVar("T")
 

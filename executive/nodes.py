@@ -10,11 +10,10 @@ import operator
 from collections.abc import Callable
 from typing import Any, ClassVar
 
+from clutterbt.executive.node import Node
+from clutterbt.executive.registry import NodeRegistry
 from py_trees.common import Status
 from py_trees.ports import PortInformation
-
-from .node import Node
-from .registry import NodeRegistry
 
 STATUS_NAMES: dict[str, Status] = {"SUCCESS": Status.SUCCESS, "FAILURE": Status.FAILURE, "RUNNING": Status.RUNNING}
 

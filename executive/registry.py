@@ -22,11 +22,10 @@ from importlib import metadata
 from typing import Any
 
 import py_trees
+from clutterbt.executive.errors import RegistryError
+from clutterbt.executive.loading.parse import suggest
+from clutterbt.executive.loading.vocabulary import KEYWORDS, NODE_NAME_KEY, SUBTREE
 from py_trees.ports import PortInformation, PortsMixin
-
-from .errors import RegistryError
-from .parse import suggest
-from .vocabulary import KEYWORDS, NODE_NAME_KEY, SUBTREE
 
 NODES_GROUP = "clutterbt.nodes"
 BACKENDS_GROUP = "clutterbt.backends"

@@ -12,8 +12,8 @@ import subprocess
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from .errors import ClutterbtError
-from .treeview import ShapeNode, text_tree
+from clutterbt.executive.errors import ClutterbtError
+from clutterbt.executive.treeview import ShapeNode, text_tree
 
 FORMATS = ("svg", "png", "dot", "ascii")
 STATUS_FILL = {"SUCCESS": "#9be59b", "FAILURE": "#f28b82", "RUNNING": "#fbd38d", "INVALID": "#eeeeee"}

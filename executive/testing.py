@@ -20,20 +20,19 @@ from pathlib import Path
 from typing import Any
 
 import py_trees
+from clutterbt.executive.api import run_loaded, settings_of
+from clutterbt.executive.errors import SourceLocation, TreeError
+from clutterbt.executive.loading.check import check_tree
+from clutterbt.executive.loading.load import LoadedTree, load_tree
+from clutterbt.executive.loading.resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
+from clutterbt.executive.loading.spec import NodeKind, RunConfig, TreeSpec
+from clutterbt.executive.nodes import parse_status
+from clutterbt.executive.registry import NodeRegistry
+from clutterbt.executive.resources import RunResources
+from clutterbt.executive.running.build import BuiltTree, MockRule, build_tree
+from clutterbt.executive.running.clock import Clock, VirtualClock
+from clutterbt.executive.running.runner import Runner, RunResult, RunSettings
 from py_trees.common import Status
-
-from .api import run_loaded, settings_of
-from .build import BuiltTree, MockRule, build_tree
-from .check import check_tree
-from .clock import Clock, VirtualClock
-from .errors import SourceLocation, TreeError
-from .load import LoadedTree, load_tree
-from .nodes import parse_status
-from .registry import NodeRegistry
-from .resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
-from .resources import RunResources
-from .runner import Runner, RunResult, RunSettings
-from .spec import NodeKind, RunConfig, TreeSpec
 
 _HERE = SourceLocation("<test>")
 

@@ -19,16 +19,15 @@ from pathlib import Path
 from typing import Any
 
 import py_trees
+from clutterbt.executive.bench.base import BenchResult, median, track
+from clutterbt.executive.loading.load import load_tree
+from clutterbt.executive.nodes import Check, Success
+from clutterbt.executive.registry import NodeRegistry
+from clutterbt.executive.runlog import EventLog
+from clutterbt.executive.running.build import build_tree
+from clutterbt.executive.running.clock import VirtualClock
+from clutterbt.executive.running.runner import Runner, RunSettings
 from rich.table import Table
-
-from ..build import build_tree
-from ..clock import VirtualClock
-from ..load import load_tree
-from ..nodes import Check, Success
-from ..registry import NodeRegistry
-from ..runlog import EventLog
-from ..runner import Runner, RunSettings
-from .base import BenchResult, median, track
 
 SIZES = (10, 50, 200)
 GROUP = 5  #: leaves per inner sequence

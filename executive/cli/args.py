@@ -8,8 +8,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-
-from ..errors import UsageError
+from clutterbt.executive.errors import UsageError
 
 
 def assignments(items: Sequence[str] | None, flag: str) -> dict[str, str]:

@@ -10,12 +10,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from clutterbt.executive.bench.base import Benchmark, available_cpus
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.loading.parse import suggest
+from clutterbt.executive.registry import BENCHMARKS_GROUP, load_entry_point, plugins
 from rich.console import Console
-
-from ..bench.base import Benchmark, available_cpus
-from ..errors import UsageError
-from ..parse import suggest
-from ..registry import BENCHMARKS_GROUP, load_entry_point, plugins
 
 
 def _load(name: str, entry_point: metadata.EntryPoint) -> Benchmark:

@@ -6,16 +6,16 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..build import build_tree
-from ..catalog import markdown, text
-from ..errors import TreeError, UsageError
-from ..load import load_tree
-from ..registry import BACKENDS_GROUP, NodeRegistry, plugins
-from ..render import FORMATS, render_to
-from ..replay import Replay
-from ..runner import shape_of
-from ..treeview import text_tree
-from .args import add_set_argument, assignments
+from clutterbt.executive.catalog import markdown, text
+from clutterbt.executive.cli.args import add_set_argument, assignments
+from clutterbt.executive.errors import TreeError, UsageError
+from clutterbt.executive.loading.load import load_tree
+from clutterbt.executive.registry import BACKENDS_GROUP, NodeRegistry, plugins
+from clutterbt.executive.render import FORMATS, render_to
+from clutterbt.executive.running.build import build_tree
+from clutterbt.executive.running.replay import Replay
+from clutterbt.executive.running.runner import shape_of
+from clutterbt.executive.treeview import text_tree
 
 
 def configure_validate(parser: argparse.ArgumentParser) -> None:

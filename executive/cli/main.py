@@ -11,11 +11,11 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 
-from ..errors import ClutterbtError, TreeError
-from ..registry import COMMANDS_GROUP, load_entry_point, plugins
-from ..runner import EXIT_INTERRUPTED, EXIT_SUCCESS, EXIT_USAGE
-from . import bench, inspect, run
-from .plugin import Command
+from clutterbt.executive.cli import bench, inspect, run
+from clutterbt.executive.cli.plugin import Command
+from clutterbt.executive.errors import ClutterbtError, TreeError
+from clutterbt.executive.registry import COMMANDS_GROUP, load_entry_point, plugins
+from clutterbt.executive.running.runner import EXIT_INTERRUPTED, EXIT_SUCCESS, EXIT_USAGE
 
 Handler = Callable[[argparse.Namespace], int]
 

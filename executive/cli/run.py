@@ -8,12 +8,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..api import run_tree
-from ..build import MockRule
-from ..errors import UsageError
-from ..load import load_tree
-from ..runner import DEFAULT_TICK_PERIOD
-from .args import add_set_argument, assignments, positive_float, typed_assignments
+from clutterbt.executive.api import run_tree
+from clutterbt.executive.cli.args import add_set_argument, assignments, positive_float, typed_assignments
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.loading.load import load_tree
+from clutterbt.executive.running.build import MockRule
+from clutterbt.executive.running.runner import DEFAULT_TICK_PERIOD
 
 
 def configure(parser: argparse.ArgumentParser) -> None:

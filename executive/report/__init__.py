@@ -13,11 +13,11 @@ The executive's report knows no skill's events: paper A's frames and plans are i
 contribution. Only the standard library is used, so the executive stays light.
 """
 
-from .contrib import CONTRIBUTED, Contributor, ReportPage, ReportWarning, Section
-from .images import EmbeddedImage
-from .model import RunModel, load_run
-from .overlay import Circle, Label, Overlay, PinholeCamera, Polyline, figure, project
-from .page import REPORT_NAME, render_report, report_failed, write_report
+from clutterbt.executive.report.contrib import CONTRIBUTED, Contributor, ReportPage, ReportWarning, Section
+from clutterbt.executive.report.images import EmbeddedImage
+from clutterbt.executive.report.model import RunModel, load_run
+from clutterbt.executive.report.overlay import Circle, Label, Overlay, PinholeCamera, Polyline, figure, project
+from clutterbt.executive.report.page import REPORT_NAME, render_report, report_failed, write_report
 
 __all__ = [
     "CONTRIBUTED",

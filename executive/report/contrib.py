@@ -19,10 +19,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
 
-from ..errors import ClutterbtError
-from ..registry import REPORT_GROUP, load_entry_point
-from .markup import esc
-from .model import RunModel
+from clutterbt.executive.errors import ClutterbtError
+from clutterbt.executive.registry import REPORT_GROUP, load_entry_point
+from clutterbt.executive.report.markup import esc
+from clutterbt.executive.report.model import RunModel
 
 __all__ = ["CONTRIBUTED", "Contributions", "Contributor", "ReportPage", "ReportWarning", "Section", "collect", "contributors_from_entry_points"]
 

@@ -6,7 +6,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from .values import as_int, as_num
+from clutterbt.executive.report.values import as_int, as_num
 
 __all__ = ["LeafHistory", "Span", "leaf_histories"]
 

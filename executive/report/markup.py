@@ -11,7 +11,7 @@ import json
 from collections.abc import Mapping
 from typing import Any
 
-from .values import as_num
+from clutterbt.executive.report.values import as_num
 
 __all__ = ["MAX_LISTED", "bars", "esc", "fmt", "kv_table", "overlay_toggle", "seconds", "tick_link"]
 

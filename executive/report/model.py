@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .history import LeafHistory, leaf_histories
-from .images import EmbeddedImage, embed_image
-from .values import as_int, as_num
+from clutterbt.executive.report.history import LeafHistory, leaf_histories
+from clutterbt.executive.report.images import EmbeddedImage, embed_image
+from clutterbt.executive.report.values import as_int, as_num
 
 __all__ = ["RunModel", "load_run", "read_run_events", "read_summary"]
 

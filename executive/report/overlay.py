@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .images import EmbeddedImage
-from .markup import esc
+from clutterbt.executive.report.images import EmbeddedImage
+from clutterbt.executive.report.markup import esc
 
 __all__ = ["Circle", "Label", "Overlay", "PinholeCamera", "Pixel", "Polyline", "figure", "project"]
 

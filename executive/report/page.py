@@ -15,16 +15,16 @@ from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
-from .contrib import Contributor, ReportWarning, Section, collect, contributors_from_entry_points
-from .markup import esc
-from .model import RunModel, load_run
-from .sections.figures import figures_section
-from .sections.header import header
-from .sections.log import log_section
-from .sections.problems import problems_section
-from .sections.timeline import TIMELINE_LABEL, TIMELINE_WIDTH, timeline_section
-from .sections.tree import STATUSES, tree_section
-from .values import as_int
+from clutterbt.executive.report.contrib import Contributor, ReportWarning, Section, collect, contributors_from_entry_points
+from clutterbt.executive.report.markup import esc
+from clutterbt.executive.report.model import RunModel, load_run
+from clutterbt.executive.report.sections.figures import figures_section
+from clutterbt.executive.report.sections.header import header
+from clutterbt.executive.report.sections.log import log_section
+from clutterbt.executive.report.sections.problems import problems_section
+from clutterbt.executive.report.sections.timeline import TIMELINE_LABEL, TIMELINE_WIDTH, timeline_section
+from clutterbt.executive.report.sections.tree import STATUSES, tree_section
+from clutterbt.executive.report.values import as_int
 
 __all__ = ["REPORT_NAME", "page_data", "render_report", "report_failed", "write_report"]
 

@@ -40,7 +40,7 @@ def _tree(tmp_path: Path, files: dict[str, str]) -> Path:
 @pytest.mark.parametrize(
     ("file", "text", "rule"),
     [
-        ("executive/runner.py", "from clutterbt.skills.core import nodes\n", "the executive knows nothing of robots"),
+        ("executive/running/runner.py", "from clutterbt.skills.core import nodes\n", "the executive knows nothing of robots"),
         (
             "skills/core/base.py",
             "from clutterbt.backends.sim.backend import SimBackend\n",

@@ -11,7 +11,7 @@ from typing import Any
 import py_trees
 import pytest
 from clutterbt.executive.errors import Diagnostic, TreeError
-from clutterbt.executive.load import LoadedTree, load_tree, validate_tree
+from clutterbt.executive.loading.load import LoadedTree, load_tree, validate_tree
 from clutterbt.executive.registry import NodeRegistry
 
 

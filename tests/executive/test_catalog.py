@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from clutterbt.executive import NodeRegistry
 from clutterbt.executive.catalog import markdown, port_rows, text
-from clutterbt.executive.vocabulary import KEYWORDS
+from clutterbt.executive.loading.vocabulary import KEYWORDS
 
 REPO = Path(__file__).resolve().parents[2]
 DOCS = REPO / "docs" / "nodes.md"

@@ -11,7 +11,7 @@ import py_trees
 import pytest
 from clutterbt.executive import registry as registry_module
 from clutterbt.executive.errors import RegistryError, TreeError
-from clutterbt.executive.load import load_tree
+from clutterbt.executive.loading.load import load_tree
 from clutterbt.executive.node import Node
 from clutterbt.executive.nodes import BUILTIN_NODES
 from clutterbt.executive.registry import NODES_GROUP, NodeRegistry

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from clutterbt.executive import build_tree, load_tree
 from clutterbt.executive.render import STATUS_FILL, RenderError, render_dot, render_to, to_dot
-from clutterbt.executive.runner import shape_of
+from clutterbt.executive.running.runner import shape_of
 from clutterbt.executive.testing import mock
 from clutterbt.executive.treeview import ShapeNode, text_tree
 

@@ -13,9 +13,9 @@ from typing import Any
 
 import py_trees
 import pytest
-from clutterbt.executive.load import load_tree
+from clutterbt.executive.loading.load import load_tree
 from clutterbt.executive.runlog import read_events
-from clutterbt.executive.runner import RunResult, RunSettings
+from clutterbt.executive.running.runner import RunResult, RunSettings
 from clutterbt.executive.testing import MockRule, mock, run_tree
 
 

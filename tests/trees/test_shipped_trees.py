@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from clutterbt.executive.load import load_tree
+from clutterbt.executive.loading.load import load_tree
 
 TREES = sorted(p.stem for p in (Path(__file__).parents[2] / "trees").glob("*.yaml"))
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..contrib import Section
-from ..markup import bars, esc, tick_link
-from ..model import RunModel
-from ..values import as_dict, as_int, as_list, as_num
+from clutterbt.executive.report.contrib import Section
+from clutterbt.executive.report.markup import bars, esc, tick_link
+from clutterbt.executive.report.model import RunModel
+from clutterbt.executive.report.values import as_dict, as_int, as_list, as_num
 
 __all__ = ["FIGURES_ORDER", "SLOWEST_TYPES", "figures_section", "timing_of"]
 

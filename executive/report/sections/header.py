@@ -5,10 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from ..contrib import ReportWarning
-from ..markup import esc, kv_table, seconds
-from ..model import RunModel
-from ..values import as_dict
+from clutterbt.executive.report.contrib import ReportWarning
+from clutterbt.executive.report.markup import esc, kv_table, seconds
+from clutterbt.executive.report.model import RunModel
+from clutterbt.executive.report.values import as_dict
 
 __all__ = ["header"]
 

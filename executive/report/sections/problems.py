@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..contrib import Section
-from ..markup import MAX_LISTED, esc, seconds, tick_link
-from ..model import RunModel
+from clutterbt.executive.report.contrib import Section
+from clutterbt.executive.report.markup import MAX_LISTED, esc, seconds, tick_link
+from clutterbt.executive.report.model import RunModel
 
 __all__ = ["PROBLEMS_ORDER", "problems_section"]
 

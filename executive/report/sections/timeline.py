@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ..contrib import Section
-from ..markup import esc
-from ..model import RunModel
+from clutterbt.executive.report.contrib import Section
+from clutterbt.executive.report.markup import esc
+from clutterbt.executive.report.model import RunModel
 
 __all__ = ["TIMELINE_LABEL", "TIMELINE_ORDER", "TIMELINE_WIDTH", "timeline_section"]
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..contrib import Section
-from ..markup import esc
-from ..model import RunModel
+from clutterbt.executive.report.contrib import Section
+from clutterbt.executive.report.markup import esc
+from clutterbt.executive.report.model import RunModel
 
 __all__ = ["STATUSES", "TREE_ORDER", "inline_svg", "tree_section"]
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 from clutterbt.executive import NodeRegistry, Runner, RunSettings, VirtualClock, build_tree, load_tree
-from clutterbt.executive import runner as runner_module
+from clutterbt.executive.running import runner as runner_module
 from clutterbt.executive.report import load_run, render_report, write_report
 
 REPO = Path(__file__).resolve().parents[3]

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import py_trees
 import pytest
-from clutterbt.executive.load import load_tree
+from clutterbt.executive.loading.load import load_tree
 from clutterbt.executive.testing import run_tree
 from clutterbt.skills.core.planning.commands import PlanFailure
 from clutterbt.skills.core.planning.scene import PlanningScene

@@ -16,12 +16,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .errors import Diagnostic, SourceLocation, TreeError
-from .locate import display_path, find_tree
-from .ptypes import PARAM_TYPES, TypeMismatch, conform
-from .spec import Binding, BindingKind, Direction, InterfacePort, NodeKind, NodeSpec, ParamSpec, RunConfig, TreeSpec
-from .vocabulary import KEYWORDS, NODE_NAME_KEY, REQUIRED, SUBTREE
-from .yamlsource import LocatedList, LocatedMap, load_located
+from clutterbt.executive.errors import Diagnostic, SourceLocation, TreeError
+from clutterbt.executive.loading.locate import display_path, find_tree
+from clutterbt.executive.loading.ptypes import PARAM_TYPES, TypeMismatch, conform
+from clutterbt.executive.loading.spec import Binding, BindingKind, Direction, InterfacePort, NodeKind, NodeSpec, ParamSpec, RunConfig, TreeSpec
+from clutterbt.executive.loading.vocabulary import KEYWORDS, NODE_NAME_KEY, REQUIRED, SUBTREE
+from clutterbt.executive.loading.yamlsource import LocatedList, LocatedMap, load_located
 
 KEY_PATTERN = r"/?[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*"
 _KEY_RE = re.compile(rf"^\{{({KEY_PATTERN})\}}$")

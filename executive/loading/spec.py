@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import SourceLocation
+from clutterbt.executive.errors import SourceLocation
 
 
 class BindingKind(enum.Enum):

@@ -12,13 +12,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import Diagnostic, SourceLocation
-from .parse import suggest
-from .ptypes import TypeMismatch, compatible, conform, is_literal_type, type_name
-from .registry import NodeRegistry
-from .resolved import ResolvedNode, ResolvedTree
-from .spec import NodeKind
-from .vocabulary import KEYWORDS, SUBTREE
+from clutterbt.executive.errors import Diagnostic, SourceLocation
+from clutterbt.executive.loading.parse import suggest
+from clutterbt.executive.loading.ptypes import TypeMismatch, compatible, conform, is_literal_type, type_name
+from clutterbt.executive.loading.resolved import ResolvedNode, ResolvedTree
+from clutterbt.executive.loading.spec import NodeKind
+from clutterbt.executive.loading.vocabulary import KEYWORDS, SUBTREE
+from clutterbt.executive.registry import NodeRegistry
 
 
 @dataclass

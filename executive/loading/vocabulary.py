@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .spec import NodeKind
+from clutterbt.executive.loading.spec import NodeKind
 
 REQUIRED = object()
 """Marker: an option with no default that must be given."""

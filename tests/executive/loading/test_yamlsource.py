@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 from clutterbt.executive.errors import Diagnostic, SourceLocation, TreeError
-from clutterbt.executive.yamlsource import LocatedList, LocatedMap, load_located
+from clutterbt.executive.loading.yamlsource import LocatedList, LocatedMap, load_located
 
 
 def diagnostics_of(text: str) -> list[str]:

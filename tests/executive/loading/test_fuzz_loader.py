@@ -23,11 +23,11 @@ from typing import Any
 import py_trees
 import pytest
 import yaml
-from clutterbt.executive.build import build_tree
 from clutterbt.executive.errors import TreeError, UsageError
-from clutterbt.executive.load import load_tree
-from clutterbt.executive.locate import shipped_trees_dir
+from clutterbt.executive.loading.load import load_tree
+from clutterbt.executive.loading.locate import shipped_trees_dir
 from clutterbt.executive.registry import NodeRegistry
+from clutterbt.executive.running.build import build_tree
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

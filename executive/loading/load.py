@@ -11,14 +11,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .check import check_tree
-from .errors import Diagnostic, SourceLocation, TreeError
-from .locate import find_tree, looks_like_path, shipped_tree_stems
-from .parse import parse_tree, suggest
-from .registry import NodeRegistry
-from .resolve import resolve
-from .resolved import ResolvedTree
-from .spec import TreeSpec
+from clutterbt.executive.errors import Diagnostic, SourceLocation, TreeError
+from clutterbt.executive.loading.check import check_tree
+from clutterbt.executive.loading.locate import find_tree, looks_like_path, shipped_tree_stems
+from clutterbt.executive.loading.parse import parse_tree, suggest
+from clutterbt.executive.loading.resolve import resolve
+from clutterbt.executive.loading.resolved import ResolvedTree
+from clutterbt.executive.loading.spec import TreeSpec
+from clutterbt.executive.registry import NodeRegistry
 
 
 @dataclass

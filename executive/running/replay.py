@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .errors import UsageError
-from .runlog import read_events
-from .treeview import ShapeNode, text_tree
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.runlog import read_events
+from clutterbt.executive.treeview import ShapeNode, text_tree
 
 
 @dataclass

@@ -11,11 +11,11 @@ from typing import TYPE_CHECKING, Any
 
 import py_trees
 import pytest
-from clutterbt.executive.build import build_tree
 from clutterbt.executive.errors import TreeError, UsageError
-from clutterbt.executive.load import LoadedTree, load_tree, validate_tree
+from clutterbt.executive.loading.load import LoadedTree, load_tree, validate_tree
+from clutterbt.executive.loading.resolved import ResolvedNode
 from clutterbt.executive.registry import NodeRegistry
-from clutterbt.executive.resolved import ResolvedNode
+from clutterbt.executive.running.build import build_tree
 
 if TYPE_CHECKING:
     from conftest import TreeFiles

@@ -15,9 +15,8 @@ from __future__ import annotations
 from typing import Any
 
 import py_trees
+from clutterbt.executive.running.clock import Clock
 from py_trees.common import Status
-
-from .clock import Clock
 
 
 class ClockTimeout(py_trees.decorators.Decorator):

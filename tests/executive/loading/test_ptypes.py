@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any, Optional
 
 import pytest
-from clutterbt.executive.ptypes import TypeMismatch, compatible, conform, is_literal_type, parse_text, type_name
+from clutterbt.executive.loading.ptypes import TypeMismatch, compatible, conform, is_literal_type, parse_text, type_name
 
 
 class Opaque:

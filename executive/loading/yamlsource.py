@@ -13,8 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 import yaml
-
-from .errors import Diagnostic, SourceLocation, TreeError
+from clutterbt.executive.errors import Diagnostic, SourceLocation, TreeError
 
 
 class LocatedMap(dict[Any, Any]):

@@ -19,19 +19,18 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import py_trees
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.loading.load import LoadedTree
+from clutterbt.executive.loading.ptypes import type_name
+from clutterbt.executive.loading.resolved import ResolvedNode, ResolvedTree
+from clutterbt.executive.loading.spec import NodeKind
+from clutterbt.executive.loading.vocabulary import SUBTREE
+from clutterbt.executive.node import Node
+from clutterbt.executive.nodes import ScriptedBase, parse_status
+from clutterbt.executive.registry import NodeRegistry
+from clutterbt.executive.running.decorators import ClockTimeout, ConditionGuard, Subtree
 from py_trees.common import OneShotPolicy, ParallelPolicy, Status
 from py_trees.ports import PortInformation, PortsMixin
-
-from .decorators import ClockTimeout, ConditionGuard, Subtree
-from .errors import UsageError
-from .load import LoadedTree
-from .node import Node
-from .nodes import ScriptedBase, parse_status
-from .ptypes import type_name
-from .registry import NodeRegistry
-from .resolved import ResolvedNode, ResolvedTree
-from .spec import NodeKind
-from .vocabulary import SUBTREE
 
 _SEGMENT = re.compile(r"[^A-Za-z0-9_]+")
 

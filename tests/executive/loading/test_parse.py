@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 from clutterbt.executive.errors import SourceLocation
-from clutterbt.executive.parse import infer_type, parse_tree, parse_type_name, suggest
-from clutterbt.executive.spec import Binding, BindingKind, Direction, NodeKind, NodeSpec, TreeSpec
+from clutterbt.executive.loading.parse import infer_type, parse_tree, parse_type_name, suggest
+from clutterbt.executive.loading.spec import Binding, BindingKind, Direction, NodeKind, NodeSpec, TreeSpec
 
 if TYPE_CHECKING:
     from conftest import TreeFiles

@@ -16,7 +16,7 @@ import py_trees
 import pytest
 from clutterbt.executive import Node, NodeRegistry, Runner, RunSettings, VirtualClock, build_tree, load_tree
 from clutterbt.executive.runlog import read_events
-from clutterbt.executive.timing import SLOWEST_TICKS, NodeTimer, RunTiming
+from clutterbt.executive.running.timing import SLOWEST_TICKS, NodeTimer, RunTiming
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 

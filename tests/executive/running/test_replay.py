@@ -16,8 +16,8 @@ from typing import Any
 
 import pytest
 from clutterbt.executive import MockRule, Node, NodeRegistry, Runner, RunResult, RunSettings, UsageError, VirtualClock, build_tree, load_tree
-from clutterbt.executive.replay import Replay
 from clutterbt.executive.runlog import read_events
+from clutterbt.executive.running.replay import Replay
 from py_trees.common import Status
 
 

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import SourceLocation
-from .spec import NodeKind, RunConfig
+from clutterbt.executive.errors import SourceLocation
+from clutterbt.executive.loading.spec import NodeKind, RunConfig
 
 
 @dataclass

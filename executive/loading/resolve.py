@@ -14,12 +14,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from .errors import Diagnostic, SourceLocation
-from .parse import infer_type, suggest
-from .ptypes import TypeMismatch, conform, parse_text, type_name
-from .resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
-from .spec import Binding, BindingKind, Direction, NodeKind, NodeSpec, ParamSpec, TreeSpec
-from .vocabulary import KEYWORDS, REQUIRED
+from clutterbt.executive.errors import Diagnostic, SourceLocation
+from clutterbt.executive.loading.parse import infer_type, suggest
+from clutterbt.executive.loading.ptypes import TypeMismatch, conform, parse_text, type_name
+from clutterbt.executive.loading.resolved import ResolvedNode, ResolvedPort, ResolvedTree, Seed
+from clutterbt.executive.loading.spec import Binding, BindingKind, Direction, NodeKind, NodeSpec, ParamSpec, TreeSpec
+from clutterbt.executive.loading.vocabulary import KEYWORDS, REQUIRED
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9_]+")
 

@@ -24,17 +24,16 @@ from types import FrameType, TracebackType
 from typing import Any
 
 import py_trees
+from clutterbt.executive.errors import UsageError
+from clutterbt.executive.render import RenderError, dot_available, render_to
+from clutterbt.executive.report import report_failed, write_report
+from clutterbt.executive.resources import RunResources
+from clutterbt.executive.runlog import EventLog, summarise, verbatim
+from clutterbt.executive.running.build import BuiltTree
+from clutterbt.executive.running.clock import Clock, VirtualClock, WallClock
+from clutterbt.executive.running.timing import NodeTimer, RunTiming
+from clutterbt.executive.treeview import ShapeNode, text_tree
 from py_trees.common import Status
-
-from .build import BuiltTree
-from .clock import Clock, VirtualClock, WallClock
-from .errors import UsageError
-from .render import RenderError, dot_available, render_to
-from .report import report_failed, write_report
-from .resources import RunResources
-from .runlog import EventLog, summarise, verbatim
-from .timing import NodeTimer, RunTiming
-from .treeview import ShapeNode, text_tree
 
 EXIT_SUCCESS, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 DEFAULT_TICK_PERIOD = 0.05

@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 from clutterbt.executive import Node, NodeRegistry, Runner, RunResult, RunSettings, VirtualClock, WallClock, build_tree, load_tree
-from clutterbt.executive import runner as runner_module
+from clutterbt.executive.running import runner as runner_module
 from clutterbt.executive.runlog import read_events
 from py_trees.common import Status
 from py_trees.ports import PortInformation
