@@ -17,8 +17,8 @@ from typing import Any
 
 import pytest
 from clutterbt.executive import NodeRegistry, Runner, RunSettings, VirtualClock, build_tree, load_tree
-from clutterbt.executive.running import runner as runner_module
 from clutterbt.executive.report import load_run, render_report, write_report
+from clutterbt.executive.running import runner as runner_module
 
 REPO = Path(__file__).resolve().parents[3]
 pytestmark = pytest.mark.usefixtures("clean_blackboard")  # every test starts and ends with an empty blackboard (conftest)

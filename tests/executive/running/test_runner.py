@@ -17,8 +17,8 @@ from typing import Any
 
 import pytest
 from clutterbt.executive import Node, NodeRegistry, Runner, RunResult, RunSettings, VirtualClock, WallClock, build_tree, load_tree
-from clutterbt.executive.running import runner as runner_module
 from clutterbt.executive.runlog import read_events
+from clutterbt.executive.running import runner as runner_module
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
