@@ -10,7 +10,7 @@ container of the planning scene's workspace):
   OMPL from the current joints to the nozzle pointing down over the spot, with the held
   object modelled as a box hanging from the nozzle (:meth:`.scene.PlanningScene.attach`), its
   bottom ``drop_m`` above the table;
-- lower/retreat: the release itself is the tree's (``Suction`` off); then ``retreat`` straight up.
+- lower/retreat: the release itself is the tree's (``SetSuction`` off); then ``retreat`` straight up.
 
 Frames: world (z up; the table top at the workspace's ``top_z``), metres, radians.
 """
