@@ -3,8 +3,9 @@
 Never the simulated world: :meth:`PlanningScene.create` connects a separate pybullet DIRECT client
 holding the robot's URDF at ``model.base_pose``, the known static geometry of the backend's
 :class:`~clutterbt.backends.workspace.Workspace` (the table, the container when there is one, the
-fixed obstacle boxes), the obstacles perceived in a point cloud (:meth:`PlanningScene.set_obstacles`)
-and, while something is held, the held object (:meth:`PlanningScene.attach`). Every pybullet call
+fixed obstacle boxes), the obstacles perceived in a point cloud (:meth:`PlanningScene.set_obstacles`;
+or one named group per perceived object, :meth:`PlanningScene.add_obstacles`, so that collision
+reports say which object a state touches) and, while something is held, the held object (:meth:`PlanningScene.attach`). Every pybullet call
 names the scene's client id.
 
 Frames and units: the world frame of :mod:`clutterbt.backends.workspace` (z up, x forward), metres, radians. Joint vectors ``q`` are ``(J,)`` in the order of
@@ -61,6 +62,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "MAX_COMPOUND_CHILDREN",
+    "OBSTACLES",
     "Box",
     "PlanningScene",
     "bin_boxes",
@@ -73,6 +75,9 @@ FloatArray = npt.NDArray[np.float64]
 
 MAX_COMPOUND_CHILDREN = 16
 """pybullet's limit on the children of one compound collision shape (it silently drops the rest)."""
+
+OBSTACLES = "obstacles"
+"""The name collision reports give the perceived obstacles of :meth:`PlanningScene.set_obstacles` (the default group of :meth:`PlanningScene.add_obstacles`)."""
 
 PAIR_SEPARATOR = "\u2013"
 """The en dash between the two names of a colliding pair ("RARM_JOINT3_Link–obstacles")."""
@@ -550,6 +555,23 @@ class PlanningScene:
         nozzle must touch, or the held object's own points). Returns the number of boxes.
         """
         self.clear_obstacles()
+        return self.add_obstacles(cloud, exclude=exclude)
+
+    def add_obstacles(self, cloud: FloatArray, *, name: str = OBSTACLES, exclude: FloatArray | None = None) -> int:
+        """Add the height-map boxes of ``cloud`` (N, 3), world, m, as obstacles named ``name``; the others stay.
+
+        Collision reports name these boxes ``name`` (``"mico_link_finger_1–object 3"``), so a caller
+        that adds each perceived object under its own name learns which one a state touches.
+        Adding under a name already present adds to that group. ``exclude`` as for :meth:`set_obstacles`.
+        Returns the number of boxes added.
+
+        Raises:
+            ValueError: ``name`` is empty, the robot's, or another static body's (``table``, ``bin``,
+                ``attached``, a fixed obstacle's).
+        """
+        reserved = {self.model.name, *STATIC_NAMES, *(box.name for box in self.workspace.obstacles)} - {OBSTACLES}
+        if not name or name in reserved:
+            raise ValueError(f"planning scene: obstacles cannot be named {name!r} (taken: {', '.join(sorted(reserved))})")
         boxes = height_map_boxes(
             cloud,
             cell_m=self.obstacle_cell_m,
@@ -559,10 +581,17 @@ class PlanningScene:
             height_step_m=OBSTACLE_HEIGHT_STEP_M,
         )
         created = _create_box_bodies(self.client, boxes)
-        self._obstacle_bodies = [body for body, _ in created]
-        for body in self._obstacle_bodies:
-            self._body_names[body] = "obstacles"
+        for body, _ in created:
+            self._obstacle_bodies.append(body)
+            self._body_names[body] = name
         return len(boxes)
+
+    def remove_obstacles(self, name: str) -> None:
+        """Remove the obstacles named ``name`` (no-op when there are none)."""
+        for body in [b for b in self._obstacle_bodies if self._body_names.get(b) == name]:
+            p.removeBody(body, physicsClientId=self.client)
+            self._body_names.pop(body, None)
+            self._obstacle_bodies.remove(body)
 
     def clear_obstacles(self) -> None:
         """Remove the perceived obstacles' bodies."""
@@ -739,10 +768,15 @@ class PlanningScene:
         """Body ids of the perceived obstacles (empty before :meth:`set_obstacles`)."""
         return tuple(self._obstacle_bodies)
 
+    @property
+    def obstacle_names(self) -> tuple[str, ...]:
+        """The names of the perceived obstacles' groups now, in the order they were added (``("obstacles",)`` after :meth:`set_obstacles`)."""
+        return tuple(dict.fromkeys(self._body_names[b] for b in self._obstacle_bodies))
+
 
 OBSTACLE_HEIGHT_STEP_M = 0.004
 """Obstacle columns' heights are rounded up to this, m: finer than the 1 cm cells (measured: with 1 cm
 steps a neighbour's rounded-up column blocked most suction descents onto 30 mm faces)."""
 
-STATIC_NAMES: tuple[str, ...] = ("table", "bin", "obstacles", "attached")
+STATIC_NAMES: tuple[str, ...] = ("table", "bin", OBSTACLES, "attached")
 """The names collision reports give the scene's own bodies; a fixed obstacle may not take one."""

@@ -149,6 +149,22 @@ def test_a_perceived_block_is_an_obstacle(scene: PlanningScene) -> None:
     assert scene.is_valid("right", nozzle_down_at(0.45, 0.0, 0.09))  # 3 cm above it
 
 
+def test_obstacles_added_by_name_are_named_in_reports_and_removed_alone(scene: PlanningScene) -> None:
+    q = nozzle_down_at(0.45, 0.0, 0.05)  # 1 cm into a block at (0.45, 0)
+    assert scene.add_obstacles(block_cloud((0.45, 0.0), 0.02, 0.06), name="object 1") >= 1
+    assert scene.add_obstacles(block_cloud((0.45, 0.15), 0.02, 0.06), name="object 2") >= 1
+    assert scene.obstacle_names == ("object 1", "object 2")
+    assert "suction_nozzle\u2013object 1" in scene.collisions("right", q)
+    scene.remove_obstacles("object 1")
+    assert scene.obstacle_names == ("object 2",)
+    assert scene.is_valid("right", q)
+    scene.set_obstacles(block_cloud((0.45, 0.0), 0.02, 0.06))  # replaces every group
+    assert scene.obstacle_names == ("obstacles",)
+    for taken in ("table", "bin", "attached", "hiro", ""):
+        with pytest.raises(ValueError, match="obstacles cannot be named"):
+            scene.add_obstacles(block_cloud((0.45, 0.0), 0.02, 0.06), name=taken)
+
+
 def test_excluded_points_free_their_cells(scene: PlanningScene) -> None:
     cloud = block_cloud((0.45, 0.0), 0.02, 0.06)
     q_touch = nozzle_down_at(0.45, 0.0, 0.058)  # the nozzle touching the top face (2 mm in)
