@@ -53,11 +53,13 @@ from clutterbt.skills.core.planning.timing import timed_motion
 from numpy.typing import NDArray
 
 __all__ = [
+    "DEFAULT_PARAMS",
     "Blocker",
     "CandidateCheck",
     "GraspMotionParams",
     "GraspPlan",
     "PlacePlan",
+    "candidates_for",
     "check_candidate",
     "concatenate",
     "hand_open_positions",
@@ -73,8 +75,9 @@ FloatArray = NDArray[np.float64]
 UP: FloatArray = np.array([0.0, 0.0, 1.0])
 """World +z."""
 
-THIN_TOL_RAD = 0.005
-"""Joint-space tolerance of the thinned Cartesian paths, rad (a few mm at the MICO2's tool)."""
+THIN_TOL_RAD = 0.01
+"""Joint-space tolerance of the thinned Cartesian paths, rad: a 10 cm straight MICO2 motion keeps 6 of its 25
+waypoints and stays within 0.7 mm of the line (0.005 rad kept 14, and each via is a stop: 9 s instead of 5)."""
 
 _OBJECT_PREFIX = "object "
 
@@ -116,10 +119,14 @@ class GraspMotionParams:
     planner: str = "RRTConnect"
     timeout_s: float = 1.0
     seed: int = 0
-    slow_scale: float = 0.3
+    slow_scale: float = 0.5
     holding_scale: float = 0.5
     grasp: GraspParams = field(default_factory=GraspParams)
     hand: HandGeometry = DEFAULT_HAND
+
+
+DEFAULT_PARAMS = GraspMotionParams()
+"""The default thresholds."""
 
 
 @dataclass(frozen=True)
@@ -329,8 +336,10 @@ def load_objects(scene: PlanningScene, estimate: TableEstimate, leave_out: Colle
     return tuple(names)
 
 
-def _sweep(scene: PlanningScene, arm: str, part: str, states: FloatArray, collect_all: bool) -> tuple[str, list[Blocker]]:
-    """Check ``states`` (M, J): (the first non-object collision or "", the object blockers met)."""
+def _sweep(
+    scene: PlanningScene, arm: str, part: str, states: FloatArray, collect_all: bool, mover_only: str | None = None
+) -> tuple[str, list[Blocker]]:
+    """Check ``states`` (M, J): (the first non-object collision or "", the object blockers met); ``mover_only``: only that body's contacts count."""
     blockers: list[Blocker] = []
     seen: set[tuple[int, str]] = set()
     for q in states:
@@ -340,6 +349,8 @@ def _sweep(scene: PlanningScene, arm: str, part: str, states: FloatArray, collec
             if PAIR_SEPARATOR not in pair:
                 return f"{part}: {pair}", blockers
             mover, other = pair.split(PAIR_SEPARATOR, 1)
+            if mover_only is not None and mover != mover_only:
+                continue
             hit = object_id(other)
             if hit is None:
                 return f"{part}: {_tool_name(mover)} touches {other}", blockers
@@ -358,7 +369,7 @@ def check_candidate(
     q_start: FloatArray,
     *,
     chain: ArmChain | None = None,
-    params: GraspMotionParams = GraspMotionParams(),
+    params: GraspMotionParams = DEFAULT_PARAMS,
     collect_all: bool = False,
 ) -> CandidateCheck:
     """Check ``candidate`` in ``scene`` as it is (module docstring): its closing volume, pre-grasp, approach and lift.
@@ -390,7 +401,7 @@ def check_candidate(
     box_pose[:3, 3] = centre
     scene.attach(arm, half, box_pose)
     try:
-        why, found = _sweep(scene, arm, "closing volume", approach[-1:], collect_all)
+        why, found = _sweep(scene, arm, "closing volume", approach[-1:], collect_all, mover_only="attached")  # the hand itself: the approach's
     finally:
         scene.detach()
     blockers += found
@@ -407,11 +418,12 @@ def check_candidate(
     return CandidateCheck(candidate, why, tuple(blockers), ik.q, approach, lift)
 
 
-def _candidates(
-    scene: PlanningScene, estimate: TableEstimate, obj: TableObject, chain: ArmChain, q0: FloatArray, params: GraspMotionParams
+def candidates_for(
+    scene: PlanningScene, estimate: TableEstimate, obj: TableObject, chain: ArmChain, q_start: FloatArray, params: GraspMotionParams = DEFAULT_PARAMS
 ) -> CandidateSet:
+    """:func:`.candidates.grasp_candidates` of ``obj`` for the scene's robot: tilted approaches from its base, yaw signs from its tool's x at ``q_start``."""
     robot_xy = scene.model.base_pose[:2, 3]
-    return grasp_candidates(obj, estimate.table_z, robot_xy, reference_x=chain.fk(q0)[:3, 0], hand=params.hand, params=params.grasp)
+    return grasp_candidates(obj, estimate.table_z, robot_xy, reference_x=chain.fk(q_start)[:3, 0], hand=params.hand, params=params.grasp)
 
 
 def _object(estimate: TableEstimate, wanted: int) -> TableObject | None:
@@ -426,7 +438,7 @@ def plan_grasp(
     *,
     arm: str,
     hand_open: Mapping[str, float] | None = None,
-    params: GraspMotionParams = GraspMotionParams(),
+    params: GraspMotionParams = DEFAULT_PARAMS,
 ) -> GraspPlan | PlanFailure:
     """Plan the two-finger grasp of object ``target`` of ``estimate`` (module docstring).
 
@@ -449,7 +461,7 @@ def plan_grasp(
     model = scene.model
     chain = arm_chain(model, arm)
     q0 = np.asarray(q_start, dtype=np.float64).reshape(chain.dof)
-    candidates = _candidates(scene, estimate, obj, chain, q0, params)
+    candidates = candidates_for(scene, estimate, obj, chain, q0, params)
     tried = list(candidates.rejected)
     if not candidates.candidates:
         return PlanFailure(f"grasp: no two-finger grasp of object {target} fits the hand ({len(tried)} rejected)", tuple(tried))
@@ -505,7 +517,7 @@ def plan_place(
     *,
     arm: str,
     hand_open: Mapping[str, float] | None = None,
-    params: GraspMotionParams = GraspMotionParams(),
+    params: GraspMotionParams = DEFAULT_PARAMS,
 ) -> PlacePlan | PlanFailure:
     """Plan carrying the object held by ``grasp`` to ``spot_xy`` (2,) on the table, lowering it and retreating (module docstring).
 
