@@ -139,10 +139,12 @@ class CheckGrasp(RobotNode):
         self.set_output("width", width)
         elapsed = self.clock.now() - self._start
         if not gripper.grasp_detected():
-            if self._held_at_start or width < EMPTY_BELOW_M:
+            if self._held_at_start:
                 return self.fail(
-                    f"grasp lost: the fingers closed from {self._start_width * 1e3:.1f} to {width * 1e3:.1f} mm after {elapsed:.2f} s, the object slipped out"
+                    f"grasp lost: the fingers closed from {self._start_width * 1e3:.1f} to {max(width, 0.0) * 1e3:.1f} mm after {elapsed:.2f} s, the object slipped out"
                 )
+            if width < EMPTY_BELOW_M:
+                return self.fail(f"no grasp: the fingers are closed on nothing ({max(width, 0.0) * 1e3:.1f} mm apart)")
             return self.fail(f"no grasp: the gripper holds nothing (opening {width * 1e3:.1f} mm; close it on the object first)")
         if self._start_width - width > SLIP_M:
             return self.fail(

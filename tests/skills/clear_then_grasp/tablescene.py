@@ -61,7 +61,9 @@ def table_scene(target: Place, obstacles: tuple[Place, ...] = (), *, seed: int =
             else:
                 made = table_world.create_table_object(cache, models[place.cls], place.xy, place.yaw, z=0.001)
             kind = "box" if place.cls == "box" else "table_object"
-            objects.append(SceneObject(made.body_id, kind, place.cls, place.cls, f"{place.cls}_{k}", "", (0.5, 0.5, 0.5), made.com_offset, made.size_m))
+            objects.append(
+                SceneObject(made.body_id, kind, place.cls, place.cls, f"{place.cls}_{k}", "", (0.5, 0.5, 0.5), made.com_offset, made.size_m)
+            )
     backend.scene = dataclasses.replace(backend.scene, objects=tuple(objects), interfering=())
     backend.advance(0.3)
     return backend
