@@ -98,6 +98,8 @@ class GraspMotionParams:
         max_step_rad: joint-space spacing of the states checked along a path, rad.
         closing_shrink_m: the closing box is this much smaller on every side than the space
             between the pads and the palm, so it touches none of them, m.
+        held_inset_m: the carried object's box is this much narrower on each side across the
+            fingers than its points, so the pads holding it do not collide with it, m.
         max_candidates: at most this many candidates get the (IK and collision) checks.
         planner, timeout_s, seed: OMPL's (the seed also seeds IK restarts).
         slow_scale: velocity and acceleration scale of the approach, lift, lowering and retreat.
@@ -115,6 +117,7 @@ class GraspMotionParams:
     step_m: float = 0.01
     max_step_rad: float = 0.02
     closing_shrink_m: float = 0.0015
+    held_inset_m: float = 0.004
     max_candidates: int = 24
     planner: str = "RRTConnect"
     timeout_s: float = 1.0
@@ -499,13 +502,20 @@ def plan_grasp(
 
 
 def _held_box(obj: TableObject, grasp_pose: FloatArray, table_z: float, params: GraspMotionParams) -> tuple[FloatArray, FloatArray]:
-    """The held object as a box in the tool frame: (half extents (3,), ``tool_T_box`` (4, 4)), from its column samples."""
+    """The held object as a box in the tool frame: (half extents (3,), ``tool_T_box`` (4, 4)), from its column samples.
+
+    ``held_inset_m`` narrower across the fingers (the tool's x) than its points: the closed pads touch
+    it, and the scene checks a held box against the hand's links too (only the tool frame itself is
+    rigid with it), so a box as wide as the object would collide with the pads holding it.
+    """
     samples = column_samples(obj.points, table_z, cell_m=params.grasp.cell_m, step_m=params.grasp.step_m)
     local = (samples - grasp_pose[:3, 3]) @ grasp_pose[:3, :3]
     lo, hi = local.min(axis=0), local.max(axis=0)
     box = np.eye(4)
     box[:3, 3] = (lo + hi) / 2.0
-    return np.maximum((hi - lo) / 2.0, 0.005), box
+    half = (hi - lo) / 2.0
+    half[0] -= params.held_inset_m
+    return np.maximum(half, 0.005), box
 
 
 def plan_place(
