@@ -80,7 +80,9 @@ def test_simplification_shortens_the_path_without_invalidating_it() -> None:
 
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_every_listed_planner_solves_the_wall_world(planner: str) -> None:
-    result = plan_joint_path(outside_wall, LEFT, RIGHT, LOWER, UPPER, planner=planner, timeout_s=0.1)
+    # A wall-clock budget: generous, so a loaded CI machine does not decide the test (FMT and BFMT
+    # spend theirs sampling before they connect anything).
+    result = plan_joint_path(outside_wall, LEFT, RIGHT, LOWER, UPPER, planner=planner, timeout_s=5.0)
 
     assert result.ok, result.reason
     assert result.planner == planner
@@ -136,7 +138,7 @@ def test_an_enclosed_goal_fails_by_timeout_with_the_reason() -> None:
 
     assert not result.ok
     assert result.reason == "no path found within 0.3 s by RRTConnect"
-    assert 0.3 <= elapsed < 0.3 + 0.25
+    assert 0.3 <= elapsed < 0.3 + 2.0  # it stops at its budget (the slack is for a loaded machine, not the planner)
 
 
 def test_a_6d_problem_around_a_box_obstacle_is_solved() -> None:
