@@ -23,6 +23,14 @@ Cameras are made from the workspace's mounts: a fixed mount's pose, or the pose 
 that carries it; every one renders the Kinect V2's 512 x 424 depth, with the colour of
 :data:`CAMERA_COLOUR` (registered to depth for the head camera).
 
+Calibration (off unless asked for; docs/calibration.md): ``calibration_target`` mounts the ChArUco
+plate of :data:`~clutterbt.backends.calibration_target.CALIBRATION_TARGET` on the table arm's tool,
+visual only (:mod:`~clutterbt.backends.sim.calibration_plate`); ``camera_offset`` mounts the fixed
+cameras off their nominal pose, ``T_world_true = T_world_nominal @ offset``, and their frames still
+report the nominal pose (the robot does not know); ``calibration`` reads a calibration file
+(:mod:`clutterbt.backends.calibration`) and that camera's frames, and its mount in :attr:`workspace`,
+carry the file's ``T_world_camera`` instead.
+
 Physics: a fixed step of ``1 / physics_hz`` seconds (:data:`PHYSICS_HZ` = 240 Hz, pybullet's
 default and what its contact parameters are tuned for), :data:`SOLVER_ITERATIONS` solver
 iterations (also while the scene is generated), gravity -9.81 m/s^2 along z, deterministic overlapping pairs: the same options and the
@@ -54,7 +62,7 @@ event; all have the fields ``device`` and ``what`` (and ``status``/``reason`` fo
 faults).
 
 Not in the protocol, for the oracle, benchmarks and tests: :attr:`client_id`, :attr:`scene`,
-:attr:`robot`, :meth:`suction_attached`, :meth:`gripper_held`, :meth:`camera`.
+:attr:`robot`, :attr:`calibration_plate`, :meth:`suction_attached`, :meth:`gripper_held`, :meth:`camera`.
 """
 
 from __future__ import annotations
@@ -63,7 +71,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -71,16 +79,21 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
+from ..calibration import CameraCalibration, read_calibration
+from ..calibration_target import CALIBRATION_TARGET
 from ..camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH, CameraIntrinsics
 from ..driver.clock import StepClock
 from ..driver.devicelog import DeviceLog
+from ..frames import axis_angle_matrix
 from ..objectdb import ObjectDatabase, ObjectModel, load_blocks
 from ..protocols import Arm, Camera, Gripper, Suction
 from ..robot_model import RobotModel, hiro_model, mico2_model
 from ..types import Fault
 from ..workspace import CameraMount, Workspace, shipped_workspace
+from ..workspace.geometry import Matrix4Rows
 from . import scenes
 from .arm import SimArm
+from .calibration_plate import CalibrationPlate
 from .camera import SimCamera
 from .coast import Coaster, excursion_bound
 from .depth_noise import DepthNoiseModel
@@ -103,6 +116,7 @@ __all__ = [
     "SOLVER_ITERATIONS",
     "SimBackend",
     "SimOptions",
+    "camera_offset_transform",
 ]
 
 World = Literal["bin", "table"]
@@ -154,6 +168,12 @@ class SimOptions:
             until something comes near (:mod:`~clutterbt.backends.sim.freeze`); off by default.
         coast: take the robot's motion through free space kinematically, without physics steps,
             while the scene is at rest (:mod:`~clutterbt.backends.sim.coast`).
+        calibration_target: table world: carry the calibration plate on the arm's tool (visual only); None: no plate.
+        camera_offset: mount the fixed cameras off their nominal pose by (x, y, z mm, then a rotation
+            vector rx, ry, rz in degrees) in the nominal optical frame (:func:`camera_offset_transform`);
+            their frames report the nominal pose. None: the cameras are where the workspace says.
+        calibration: a calibration file (:mod:`clutterbt.backends.calibration`): its camera's frames
+            carry its ``T_world_camera``. None: the frames carry the nominal pose.
     """
 
     world: World = "bin"
@@ -169,6 +189,9 @@ class SimOptions:
     early_sleep: bool = True
     freeze_far: bool = False
     coast: bool = True
+    calibration_target: bool | None = None
+    camera_offset: tuple[float, float, float, float, float, float] | None = None
+    calibration: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The options that are set, JSON-able."""
@@ -183,6 +206,7 @@ class SimBackend:
         client_id: its pybullet client.
         scene: the world's scene (``BinScene`` or ``TableScene``: ``objects``, ``static_bodies``).
         robot: the simulated robot.
+        calibration_plate: the calibration target's plate (option ``calibration_target``), or None.
     """
 
     def __init__(
@@ -202,6 +226,7 @@ class SimBackend:
         settler: Settler | None = None,
         freezer: Freezer | None = None,
         coaster: Coaster | None = None,
+        calibration_plate: CalibrationPlate | None = None,
     ) -> None:
         self.options = options
         self._workspace = workspace
@@ -221,6 +246,7 @@ class SimBackend:
         self._coaster = coaster
         self._asked = 0.0
         self._closed = False
+        self.calibration_plate = calibration_plate
 
     @classmethod
     def launch(cls, options: SimOptions) -> SimBackend:
@@ -233,6 +259,7 @@ class SimBackend:
             RuntimeError: pybullet cannot connect or load the robot.
         """
         workspace = shipped_workspace(options.world)
+        calibration = _calibration(options, workspace)
         if options.gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
             raise ValueError("option gui needs a display, and DISPLAY is not set (run without gui, or set DISPLAY)")
         client = int(p.connect(p.GUI if options.gui else p.DIRECT))
@@ -275,22 +302,33 @@ class SimBackend:
             for body in [*(obj.body_id for obj in scene.objects), robot.body_id]:
                 p.changeDynamics(body, BASE_LINK, activationState=p.ACTIVATION_STATE_SLEEP, physicsClientId=client)
             arms = {name: SimArm(robot, group, clock, log) for name, group in model.arms.items()}
+            plate = CalibrationPlate.create(client, robot, model.arms["arm"].tool_frame, CALIBRATION_TARGET) if options.calibration_target else None
+            offset = camera_offset_transform(options.camera_offset) if options.camera_offset is not None else None
             suction = SimSuction(robot, clock, log, _block_models(scene)) if options.world == "bin" else None
             gripper = SimGripper(robot, clock, log) if options.world == "table" else None
             noise = DepthNoiseModel()
             cameras: dict[str, Camera] = {}
             for mount in workspace.cameras:
+                pose_fn, reported = _pose_fn(robot, mount, options.world), None
+                if offset is not None and mount.fixed:
+                    pose_fn, reported = _fixed(mount.pose() @ offset), mount.pose()
+                if calibration is not None and calibration.camera == mount.name:
+                    reported = calibration.T_world_camera
                 cameras[mount.name] = SimCamera(
                     client_id=client,
                     renderer=renderer,
                     name=mount.name,
                     intrinsics=KINECT_V2_DEPTH,
-                    pose_fn=_pose_fn(robot, mount, options.world),
+                    pose_fn=pose_fn,
                     clock_fn=clock.now,
                     noise=noise,
                     seed=options.seed,
                     rgb_intrinsics=CAMERA_COLOUR.get(mount.name, KINECT_V2_COLOUR_QHD),
+                    reported_pose=reported,
+                    before_render=plate.follow if plate is not None else None,
                 )
+            if calibration is not None:
+                workspace = _with_camera_pose(workspace, calibration.camera, calibration.T_world_camera)
 
             def held() -> tuple[int, ...]:
                 body = suction.attached_body() if suction is not None else gripper.held_body() if gripper is not None else None
@@ -304,7 +342,7 @@ class SimBackend:
             if p.isConnected(physicsClientId=client):
                 p.disconnect(physicsClientId=client)
             raise
-        return cls(options, workspace, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer, coaster)
+        return cls(options, workspace, client, clock, log, renderer, scene, robot, arms, suction, gripper, cameras, settler, freezer, coaster, plate)
 
     # -- RobotBackend ------------------------------------------------------------------------------
 
@@ -483,6 +521,55 @@ class SimBackend:
         busy = busy or (self._gripper is not None and self._gripper.busy)
         busy = busy or (self._suction is not None and self._suction.is_on and self._suction.attached_body() is None)
         self.robot.set_busy(busy)
+
+
+def camera_offset_transform(offset: tuple[float, float, float, float, float, float]) -> NDArray[np.float64]:
+    """``T_nominal_true`` (4x4) of a ``camera_offset``: translation (x, y, z) mm, then rotation vector (rx, ry, rz) degrees.
+
+    Both are in the nominal optical frame (x image right, y image down, z forward): ``(0, 0, 10, 0, 0, 0)``
+    mounts the camera 10 mm further along its axis, ``(0, 0, 0, 0, 0, 1)`` turns it 1 degree about its axis.
+    """
+    vector = np.radians(np.asarray(offset[3:], dtype=np.float64))
+    angle = float(np.linalg.norm(vector))
+    transform = np.eye(4)
+    if angle > 0.0:
+        transform[:3, :3] = axis_angle_matrix(vector / angle, angle)
+    transform[:3, 3] = np.asarray(offset[:3], dtype=np.float64) / 1000.0
+    return transform
+
+
+def _calibration(options: SimOptions, workspace: Workspace) -> CameraCalibration | None:
+    """The calibration file of ``options.calibration``, read and checked against the workspace's fixed cameras; None without one.
+
+    Raises:
+        ValueError: the file cannot be used (:class:`~clutterbt.backends.calibration.CalibrationFileError`,
+            naming it), or names a camera the world has no fixed mount for.
+    """
+    if options.calibration is None:
+        return None
+    calibration = read_calibration(options.calibration)
+    fixed = [mount.name for mount in workspace.cameras if mount.fixed]
+    if calibration.camera not in fixed:
+        raise ValueError(
+            f"calibration file {options.calibration}: camera {calibration.camera!r} is not a fixed camera of the {options.world} world"
+            f" (fixed cameras: {', '.join(fixed) or 'none'})"
+        )
+    return calibration
+
+
+def _with_camera_pose(workspace: Workspace, name: str, T_world_camera: NDArray[np.float64]) -> Workspace:  # noqa: N803 - frame names are capitalised
+    """``workspace`` with the fixed camera ``name`` mounted at ``T_world_camera`` (4x4)."""
+    m = np.asarray(T_world_camera, dtype=np.float64).tolist()
+    rows: Matrix4Rows = (tuple(m[0]), tuple(m[1]), tuple(m[2]), tuple(m[3]))
+    mounts = tuple(replace(m, T_world_camera=rows) if m.name == name else m for m in workspace.cameras)
+    return replace(workspace, cameras=mounts)
+
+
+def _fixed(pose: NDArray[np.float64]) -> Callable[[], NDArray[np.float64]]:
+    """A pose function returning a copy of ``pose`` (4x4) each call."""
+    fixed = np.array(pose, dtype=np.float64)
+    fixed.setflags(write=False)
+    return fixed.copy
 
 
 def _pose_fn(robot: SimRobot, mount: CameraMount, world: str) -> Callable[[], NDArray[np.float64]]:

@@ -9,6 +9,10 @@ fixed pose), stamped by the run's clock, and either
 - **unregistered** (the table world's overhead Kinect V2: 960 x 540 colour and 512 x 424 depth
   from the same optical centre): the colour image is a second render at ``rgb_intrinsics``.
 
+It renders from where it is (``pose_fn``), and its frames carry that pose unless it is given a
+``reported_pose``: the pose the robot believes the camera has (the workspace's nominal mount, or a
+calibration's), which is what the sim's ``camera_offset`` and ``calibration`` options give it.
+
 Depth noise comes from a per-camera ``numpy.random.Generator`` seeded from ``(seed, name)``
 (two cameras with one seed draw different noise), advanced once per capture: the same seed,
 scene and sequence of captures give the same frames, bit for bit.
@@ -47,6 +51,9 @@ class SimCamera:
             None for a registered camera.
         near: the renders' near clipping distance along the optical axis, m.
         far: the renders' far clipping distance along the optical axis, m.
+        reported_pose: the 4x4 ``T_world_camera`` its frames carry, when it differs from where it
+            renders from (``pose_fn``); None: the frames carry ``pose_fn``'s pose.
+        before_render: called before each capture renders (the sim's calibration plate follows the arm with it).
     """
 
     def __init__(
@@ -62,6 +69,8 @@ class SimCamera:
         rgb_intrinsics: CameraIntrinsics | None = None,
         near: float = 0.1,
         far: float = 5.0,
+        reported_pose: NDArray[np.float64] | None = None,
+        before_render: Callable[[], None] | None = None,
     ) -> None:
         if renderer.client_id != client_id:
             raise ValueError(f"the renderer renders client {renderer.client_id}, the camera is in client {client_id}")
@@ -78,6 +87,10 @@ class SimCamera:
         self.seed = seed
         self.near = near
         self.far = far
+        if reported_pose is not None and np.shape(reported_pose) != (4, 4):
+            raise ValueError(f"reported_pose must be a 4x4 T_world_camera, got shape {np.shape(reported_pose)}")
+        self.reported_pose = None if reported_pose is None else np.array(reported_pose, dtype=np.float64)
+        self.before_render = before_render
         self._rng = np.random.default_rng([seed, zlib.crc32(name.encode("utf-8"))])
         self._segmentation: NDArray[np.int32] | None = None
 
@@ -105,12 +118,14 @@ class SimCamera:
 
         Returns:
             rgb uint8 (H_rgb, W_rgb, 3), depth float32 (H, W) metres along the optical axis
-            (NaN invalid), the intrinsics, ``T_world_camera`` and the clock's stamp.
+            (NaN invalid), the intrinsics, ``T_world_camera`` (``reported_pose`` when given) and the clock's stamp.
         """
         T_world_camera = np.array(self.pose_fn(), dtype=np.float64)  # noqa: N806 - frame names are capitalised
         if T_world_camera.shape != (4, 4):
             raise ValueError(f"pose_fn must return a 4x4 T_world_camera, got shape {T_world_camera.shape}")
         stamp = float(self.clock_fn())
+        if self.before_render is not None:
+            self.before_render()
         view = self.renderer.render(self._intrinsics, T_world_camera, self.near, self.far, segmentation=with_segmentation)
         rgb = view.rgb
         if self.rgb_intrinsics is not None:
@@ -121,6 +136,8 @@ class SimCamera:
         else:
             depth = self.noise.apply(view.depth, self._intrinsics, self._rng)
         self._segmentation = view.seg
+        if self.reported_pose is not None:
+            T_world_camera = self.reported_pose.copy()  # noqa: N806 - frame names are capitalised
         return RGBDFrame(rgb, depth, self._intrinsics, T_world_camera, stamp, camera=self._name, rgb_intrinsics=self.rgb_intrinsics)
 
     def last_segmentation(self) -> NDArray[np.int32] | None:

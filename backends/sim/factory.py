@@ -20,6 +20,9 @@ solver_iterations   integer 5..200          constraint-solver iterations per phy
 early_sleep         boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
 freeze_far          boolean                 objects at rest 6 cm from all that moves are static (``backends.sim.freeze``); default false
 coast               boolean                 free-space robot motion without physics steps (``backends.sim.coast``); default true
+calibration_target  boolean                 table world: the calibration plate on the arm's tool, visual only (``backends.sim.calibration_plate``); default false
+camera_offset       6 numbers               the fixed cameras mounted off their nominal pose: x, y, z mm and a rotation vector rx, ry, rz degrees, in the nominal optical frame (``x,y,z,rx,ry,rz`` or a list); frames report the nominal pose; default none
+calibration         path                    a calibration file (``backends.calibration``): its camera's frames carry its ``T_world_camera``; default none
 ==================  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
@@ -50,11 +53,17 @@ OPTIONS: tuple[str, ...] = (
     "early_sleep",
     "freeze_far",
     "coast",
+    "calibration_target",
+    "camera_offset",
+    "calibration",
 )
 """Every option the sim backend accepts."""
 
 TARGETS: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
 """The table world's object classes (paper B)."""
+
+CAMERA_OFFSET_LIMITS = (100.0, 10.0)
+"""The largest ``camera_offset`` accepted: 100 mm per axis, 10 degrees per rotation-vector component."""
 
 _TRUE = ("true", "yes", "on", "1")
 _FALSE = ("false", "no", "off", "0")
@@ -89,11 +98,15 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     early_sleep = _boolean(options, "early_sleep", True)
     freeze_far = _boolean(options, "freeze_far", False)
     coast = _boolean(options, "coast", True)
+    calibration_target = _boolean(options, "calibration_target", False)
+    camera_offset = _offset(options, "camera_offset")
+    calibration = _path(options, "calibration")
     for name, value, own in (
         ("n_blocks", n_blocks, "bin"),
         ("target", target, "table"),
         ("obstacles", obstacles, "table"),
         ("interfering", interfering, "table"),
+        ("calibration_target", calibration_target or None, "table"),
     ):
         if value is not None and world != own:
             raise ValueError(f"option {name} applies to world {own} only (world is {world})")
@@ -118,6 +131,9 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         early_sleep=early_sleep,
         freeze_far=freeze_far,
         coast=coast,
+        calibration_target=calibration_target or None,
+        camera_offset=camera_offset,
+        calibration=calibration,
     )
 
 
@@ -179,3 +195,34 @@ def _boolean(options: Mapping[str, Any], name: str, default: bool) -> bool:
     if isinstance(value, str) and value.strip().lower() in _TRUE + _FALSE:
         return value.strip().lower() in _TRUE
     raise ValueError(f"option {name} must be a boolean (true/false, yes/no, 1/0), got {value!r}")
+
+
+def _offset(options: Mapping[str, Any], name: str) -> tuple[float, float, float, float, float, float] | None:
+    """Six finite numbers (``"x,y,z,rx,ry,rz"`` or a list), translations within 100 mm, rotations within 10 degrees; None when unset."""
+    if name not in options or options[name] is None:
+        return None
+    value = options[name]
+    items: list[Any] = value.replace(",", " ").split() if isinstance(value, str) else list(value) if isinstance(value, list | tuple) else []
+    numbers: list[float] = []
+    for item in items:
+        try:
+            number = float(item) if not isinstance(item, bool) else math.nan
+        except (TypeError, ValueError):
+            number = math.nan
+        numbers.append(number)
+    mm, deg = CAMERA_OFFSET_LIMITS
+    if len(numbers) != 6 or not all(math.isfinite(v) for v in numbers) or max(map(abs, numbers[:3])) > mm or max(map(abs, numbers[3:])) > deg:
+        raise ValueError(
+            f"option {name} must be 6 numbers x,y,z,rx,ry,rz (translation mm, each within {mm:g}; rotation vector degrees, each within {deg:g}), got {value!r}"
+        )
+    return (numbers[0], numbers[1], numbers[2], numbers[3], numbers[4], numbers[5])
+
+
+def _path(options: Mapping[str, Any], name: str) -> str | None:
+    """A non-empty file path (the file is read at launch); None when unset."""
+    if name not in options or options[name] is None:
+        return None
+    value = options[name]
+    if not isinstance(value, str) or not value.strip():
+        raise ValueError(f"option {name} must be a file path, got {value!r}")
+    return value.strip()
