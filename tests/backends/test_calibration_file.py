@@ -45,7 +45,8 @@ def test_a_calibration_file_round_trips_exactly(tmp_path: Path) -> None:
     assert dict(back.residuals) == dict(original.residuals)
     assert dict(back.method) == dict(original.method)
     content = json.loads(path.read_text())
-    assert content["format"] == FORMAT and content["version"] == VERSION
+    assert content["format"] == FORMAT
+    assert content["version"] == VERSION
     assert '"T_world_camera": [\n    [' in path.read_text()  # one row per line
 
 
@@ -73,8 +74,14 @@ def _valid() -> dict[str, object]:
         ({**_valid(), "version": 7}, "version 7 is not supported"),
         ({k: v for k, v in _valid().items() if k not in ("T_world_camera", "stamp")}, "missing keys T_world_camera, stamp"),
         ({**_valid(), "T_world_camera": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, "T_world_camera: must be 4 rows of 4 numbers"),
-        ({**_valid(), "T_world_camera": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, "x"], [0, 0, 0, 1]]}, "T_world_camera: must be 4 rows of 4 finite numbers, got 'x'"),
-        ({**_valid(), "T_world_camera": [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}, "its rotation (the upper-left 3x3) must be orthonormal"),
+        (
+            {**_valid(), "T_world_camera": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, "x"], [0, 0, 0, 1]]},
+            "T_world_camera: must be 4 rows of 4 finite numbers, got 'x'",
+        ),
+        (
+            {**_valid(), "T_world_camera": [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]},
+            "its rotation (the upper-left 3x3) must be orthonormal",
+        ),
         ({**_valid(), "T_world_camera": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, -1, 0], [0, 0, 0, 1]]}, "orthonormal and right-handed"),
         ({**_valid(), "T_world_camera": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]}, "last row must be [0, 0, 0, 1]"),
         ({**_valid(), "T_tool_target": [[1, 0], [0, 1]]}, "T_tool_target: must be 4 rows of 4 numbers"),
