@@ -36,6 +36,8 @@ from typing import TYPE_CHECKING, Any
 from clutterbt.executive.errors import UsageError
 
 if TYPE_CHECKING:
+    from clutterbt.backends.calibration import CameraCalibration
+    from clutterbt.backends.calibration_target import CharucoTarget
     from clutterbt.backends.protocols import RobotBackend
 
     from .procedure import CalibrationRun
@@ -66,8 +68,8 @@ def choose_camera_and_arm(backend: RobotBackend, camera: str | None, arm: str | 
     return camera, arm
 
 
-def calibration_file_content(run: CalibrationRun, backend_info: dict[str, Any], target: Any) -> Any:
-    """The :class:`~clutterbt.backends.calibration.CameraCalibration` of a finished run (stamped now, UTC)."""
+def calibration_file_content(run: CalibrationRun, backend_info: dict[str, Any], target: CharucoTarget) -> CameraCalibration:
+    """The :class:`~clutterbt.backends.calibration.CameraCalibration` of a finished run (stamped now, UTC) with ``target`` described."""
     from clutterbt.backends.calibration import CameraCalibration  # noqa: PLC0415 - loaded when run
 
     settings = run.settings

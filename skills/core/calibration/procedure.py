@@ -265,7 +265,7 @@ def calibrate_camera(
         sx, sy, sz = target.plate_size_m
         scene.attach(arm, np.array([sx / 2.0, sy / 2.0, sz / 2.0]), target.T_tool_plate)
         seen = [obstacle_points(first, model, joints, backend.workspace.table.top_z, the_arm.tool_frame, target)]
-        boxes = scene.set_obstacles(seen[0]) if len(seen[0]) else 0
+        boxes = scene.set_obstacles(seen[0])
         say(f"planning scene: {boxes} obstacle boxes from {len(seen[0])} depth points above the table")
         planned = plan_views(
             scene, arm, start, believed, intrinsics, target, settings.n_views, seed=settings.seed, params=settings.views, joint_positions=joints
