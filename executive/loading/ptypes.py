@@ -40,6 +40,8 @@ def type_name(data_type: Any) -> str:
     origin = typing.get_origin(data_type)
     if origin is typing.Union or origin is types.UnionType:
         return " | ".join(type_name(arg) for arg in typing.get_args(data_type))
+    if origin is typing.Literal:
+        return "one of " + ", ".join(repr(arg) for arg in typing.get_args(data_type))
     if origin is not None:
         args = ", ".join(type_name(arg) for arg in typing.get_args(data_type))
         return f"{getattr(origin, '__name__', str(origin))}[{args}]"
@@ -57,6 +59,8 @@ def is_literal_type(data_type: Any) -> bool:
         return all(is_literal_type(arg) for arg in typing.get_args(data_type))
     if origin in (list, dict, tuple):
         return all(is_literal_type(arg) for arg in typing.get_args(data_type))
+    if origin is typing.Literal:
+        return True
     return data_type in (str, int, float, bool, list, dict, tuple, type(None))
 
 
@@ -76,6 +80,11 @@ def conform(value: Any, data_type: Any, what: str = "value") -> Any:
                 return conform(value, arg, what)
             except TypeMismatch:
                 continue
+        raise _mismatch(value, data_type, what)
+    if origin is typing.Literal:
+        # A closed set of values (a detector's classes, a policy's names): the value must be one of them.
+        if any(type(value) is type(arg) and value == arg for arg in args):
+            return value
         raise _mismatch(value, data_type, what)
     if origin is list or data_type is list:
         if not isinstance(value, list):
@@ -130,6 +139,8 @@ def parse_text(text: str, data_type: Any, what: str = "value") -> Any:
     """
     if data_type is str:
         return text
+    if typing.get_origin(data_type) is typing.Literal and all(isinstance(arg, str) for arg in typing.get_args(data_type)):
+        return conform(text, data_type, what)
     if data_type is float:
         # YAML 1.1 reads "1e-3" as text; Python's float() reads every usual spelling of a number.
         try:
@@ -155,6 +166,13 @@ def compatible(written: Any, read: Any) -> bool:
         return True
     read_origin = typing.get_origin(read) or read
     written_origin = typing.get_origin(written) or written
+    if read_origin is typing.Literal or written_origin is typing.Literal:
+        # A literal's values are of their plain types: a str written may be read as a Literal of
+        # strings (the literal check of the value happens where it is known, at load or at run time).
+        def plain(side: Any) -> set[type]:
+            return {type(arg) for arg in typing.get_args(side)} if typing.get_origin(side) is typing.Literal else {side}
+
+        return all(any(compatible(w, r) for r in plain(read)) for w in plain(written))
     if read_origin is typing.Union or read_origin is types.UnionType:
         return any(compatible(written, arg) for arg in typing.get_args(read))
     if written_origin is typing.Union or written_origin is types.UnionType:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any, Literal, Optional
 
 import pytest
 from clutterbt.executive.loading.ptypes import TypeMismatch, compatible, conform, is_literal_type, parse_text, type_name
@@ -249,3 +249,30 @@ def test_scalars_and_containers_of_them_are_literal_types(data_type: Any) -> Non
 @pytest.mark.parametrize("data_type", [Opaque, list[Opaque], dict[str, Opaque], Opaque | None])
 def test_other_classes_are_not_literal_types(data_type: Any) -> None:
     assert not is_literal_type(data_type)
+
+
+# -- Literal: a closed set of values ----------------------------------------------------------
+
+Fruit = Literal["apple", "banana"]
+
+
+def test_a_literal_type_takes_only_its_values_and_names_them_when_it_refuses() -> None:
+    assert conform("apple", Fruit) == "apple"
+    with pytest.raises(TypeMismatch, match=r"--set target must be one of 'apple', 'banana', got str 'pear'"):
+        conform("pear", Fruit, "--set target")
+    with pytest.raises(TypeMismatch):
+        conform(1, Literal[True])  # a value of another type that compares equal is not the literal
+
+
+def test_a_literal_of_strings_parses_command_line_text_verbatim() -> None:
+    assert parse_text("banana", Fruit) == "banana"
+    with pytest.raises(TypeMismatch):
+        parse_text("cherry", Fruit)
+
+
+def test_a_literal_is_a_literal_type_readable_from_its_plain_type_and_named_readably() -> None:
+    assert is_literal_type(Fruit)
+    assert compatible(str, Fruit)
+    assert compatible(Fruit, str)
+    assert not compatible(int, Fruit)
+    assert type_name(Fruit) == "one of 'apple', 'banana'"

@@ -871,3 +871,36 @@ class TestParameters:
     def test_a_dollar_is_written_twice_for_a_literal_dollar(self, trees: TreeFiles) -> None:
         loaded = trees.load("tree: t\nroot:\n  Log: {message: $$HOME}\n")
         assert node_at(loaded, "/Log").ports["message"].value == "$HOME"
+
+
+# == a closed set of values (typing.Literal ports) ================================================
+
+
+def test_a_parameter_bound_to_a_literal_port_is_checked_at_load_with_its_file_and_line(trees: TreeFiles) -> None:
+    from typing import Literal
+
+    from clutterbt.executive.node import Node
+    from py_trees.common import Status
+    from py_trees.ports import PortInformation
+
+    class Pick(Node):
+        """Picks one of the known fruits."""
+
+        INPUT_PORTS = {"fruit": PortInformation(Literal["apple", "banana"], description="which")}
+        OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+        def update(self) -> Status:
+            return Status.SUCCESS
+
+    trees.registry.register(Pick)
+    text = """\
+        tree: t
+        params:
+          fruit: {type: str, default: apple}
+        root:
+          Pick: {fruit: $fruit}
+        """
+    assert trees.load(text).resolved.name == "t"
+    diagnostic = trees.error(text, params={"fruit": "pear"})
+    assert str(diagnostic.location).startswith("main.yaml:5:")
+    assert "must be one of 'apple', 'banana', got str 'pear'" in diagnostic.message
