@@ -7,11 +7,14 @@ positions, 0 to :data:`~clutterbt.backends.robot_model.MICO2_MAX_OPENING` = 85 m
 
 - ``close()`` drives both fingers inwards at :data:`FINGER_SPEED` with at most :data:`GRIP_FORCE`
   each (velocity control: the force is what the fingers squeeze with once they touch). It
-  SUCCEEDS when both fingers have *stalled*: over the last :data:`STALL_TIME` each moved less than
-  :data:`STALL_SPEED` x :data:`STALL_TIME` (the encoders' finite-difference speed is ~0; pybullet's
-  own joint velocity is not used: a finger pushed against its limit or an object reports a
-  spurious speed). Stalled on an object, or on each other / their limit. The squeeze goes on after
-  that (the motor keeps pushing), so a held object stays held.
+  SUCCEEDS when the fingers have *stalled*: over the last :data:`STALL_TIME` the opening between the
+  pads changed by less than :data:`STALL_SPEED` x :data:`STALL_TIME` (the encoders'
+  finite-difference speed is ~0; pybullet's own joint velocity is not used: a finger pushed against
+  its limit or an object reports a spurious speed). Stalled on an object, or on each other / their
+  limit. The opening, not each finger: an object squeezed between the pads that slides sideways
+  (a banana on its curve) carries both fingers along at a constant opening, and is held all the same
+  — judged per finger, such a close never stalled and timed out. The squeeze goes on after that
+  (the motor keeps pushing), so a held object stays held.
 - ``grasp_detected()``: the last command was a close that stalled wider than
   :data:`MIN_GRASP_WIDTH` (something is between the pads) and the opening has not shrunk by more
   than :data:`SLIP_WIDTH` since (the object has not slipped out).
@@ -63,7 +66,7 @@ STALL_SPEED = 0.002
 """A finger moving slower than this is at rest, m/s."""
 
 STALL_TIME = 0.1
-"""How long both fingers must be at rest for a close to have stalled, s."""
+"""How long the opening must be at rest for a close to have stalled, s."""
 
 MIN_GRASP_WIDTH = 0.005
 """An opening wider than this when the fingers stall means an object is between them, m."""
@@ -185,7 +188,7 @@ class SimGripper:
                 self._end(action, ActionStatus.SUCCEEDED)
                 return
         else:
-            moved = np.max(np.abs(self._history - q)) if steps >= self._window else math.inf
+            moved = float(np.max(np.abs(self._history.sum(axis=1) - q.sum()))) if steps >= self._window else math.inf
             if moved < STALL_SPEED * STALL_TIME:
                 width = float(q.sum())
                 self._stall_width = width
