@@ -14,12 +14,26 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["CLASSES", "Detection", "FloatArray", "TableEstimate", "TableObject"]
+__all__ = ["CLASSES", "Detection", "FloatArray", "TableEstimate", "TableObject", "polygon_centroid"]
 
 FloatArray = NDArray[np.float64]
 
 CLASSES: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
 """The detector's object classes (paper B, Sec. IV-A), in its output order (index 0 is background in the network)."""
+
+
+def polygon_centroid(polygon: FloatArray) -> FloatArray:
+    """The area centroid (2,) of a simple polygon (K, 2), m; the mean of its vertices when K < 3 or its area is ~0."""
+    poly = np.asarray(polygon, dtype=np.float64).reshape(-1, 2)
+    if len(poly) < 3:
+        return np.asarray(poly.mean(axis=0), dtype=np.float64)
+    x, y = poly[:, 0], poly[:, 1]
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    cross = x * y1 - x1 * y
+    area = float(cross.sum()) / 2.0
+    if abs(area) < 1e-12:
+        return np.asarray(poly.mean(axis=0), dtype=np.float64)
+    return np.array([float(((x + x1) * cross).sum()) / (6.0 * area), float(((y + y1) * cross).sum()) / (6.0 * area)])
 
 
 @dataclass(frozen=True)
@@ -67,8 +81,15 @@ class TableObject:
 
     @property
     def position(self) -> FloatArray:
-        """(2,) where it stands on the table: the footprint's centroid ``(x, y)``, m."""
-        return np.asarray(self.centroid[:2], dtype=np.float64)
+        """(2,) where it stands on the table: the footprint's centroid ``(x, y)``, m.
+
+        The area centroid of the footprint polygon (the mean of its vertices when it has fewer
+        than 3, or zero area; the points' mean without one). Not the points' mean: an overhead
+        camera sees a tall object's top and the side facing it, so the mean of its points leans
+        towards the camera (up to 18 mm for a bottle 0.3 m off the optical axis), while the x-y hull
+        of those points is the object's whole cross-section.
+        """
+        return polygon_centroid(self.footprint) if len(self.footprint) else np.asarray(self.centroid[:2], dtype=np.float64)
 
 
 @dataclass(frozen=True)
