@@ -8,7 +8,6 @@ measured depth, with the sensor's noise) and its segmentation. The arm stays at 
 
 from __future__ import annotations
 
-import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -101,9 +100,3 @@ class TableStage:
     def close(self) -> None:
         self.backend.close()
         self._tmp.cleanup()
-
-
-def disc(centre: tuple[float, float], radius: float, n: int = 24) -> np.ndarray:
-    """A counter-clockwise n-gon (n, 2) approximating a disc, m."""
-    angles = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
-    return np.stack([centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles)], axis=1)

@@ -15,6 +15,7 @@ pytest.importorskip("pybullet")
 
 from clutterbt.skills.clear_then_grasp.obstacles.association import associate, associate_all, box_counts, estimate_table
 from clutterbt.skills.clear_then_grasp.obstacles.extract import extract_objects
+from clutterbt.skills.clear_then_grasp.obstacles.interference import paper_interfering
 from clutterbt.skills.clear_then_grasp.types import Detection, TableEstimate, TableObject
 
 from tests.skills.clear_then_grasp.conftest import Scene
@@ -114,3 +115,8 @@ def test_without_a_detection_of_the_target_class_there_is_no_target(fig7: Scene,
 def test_an_unknown_target_class_is_refused(fig7: Scene) -> None:
     with pytest.raises(ValueError, match="unknown target class 'pear'"):
         estimate_table(fig7.frame, [], "pear", fig7.stage.table)
+
+
+def test_on_the_perceived_fig7_scene_the_paper_rule_moves_the_two_cups(fig7: Scene, estimate: TableEstimate) -> None:
+    cups = {_nearest(estimate.objects, fig7.truth[name].position) for name in ("white cup", "pink cup")}
+    assert set(paper_interfering(estimate)) == cups
