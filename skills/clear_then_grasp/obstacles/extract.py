@@ -41,12 +41,13 @@ pieces over seeds 0-29, against 1 at 6 mm). The table's depth noise (sigma 2.4 m
 0.6 % of its points above 6 mm, scattered: they form no cluster of ``min_cluster_points``, and the
 few next to an object widen its footprint by a few millimetres.
 
-**Measured** against the simulator's truth on seeds 0-29 (153 objects; ``clutterbt apf``'s
-scenes): 152 found, the one lost 85 % hidden under the arm's hand; no two objects merged. For the
-148 at least 90 % in view, the position (the footprint's centroid) is 2.2 mm off on average
-(7.9 mm at the 95th percentile, 11 mm at most: a bottle's far side is at grazing incidence and
-missing, so its hull leans towards the camera by 4-10 mm) and the height 0.8 mm (3 mm at most).
-Objects the hand half hides are off by up to 3.5 cm, as their visible part is.
+**Measured** against the simulator's truth on seeds 0-89 (460 objects; ``clutterbt apf``'s
+scenes, the arm at home): 458 found, the two lost 85 % and 100 % hidden under the arm's hand; no
+two objects merged; 6 of 113 cups, 0.2-0.35 m off the camera's axis, came as two clusters (the far
+rim apart). For the 446 objects at least 90 % in view, the position (the footprint's centroid) is
+2.4 mm off on average (~8 mm at the 95th percentile, 12 mm at most: a bottle's far side is at
+grazing incidence and missing, so its hull leans towards the camera by 4-10 mm) and the height
+0.8 mm (3 mm at most). Objects the hand half hides are off by up to 3.5 cm, as their visible part is.
 
 Reads only the frame, the workspace's table and what the caller excludes; never the simulator.
 """
