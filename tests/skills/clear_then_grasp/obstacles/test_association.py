@@ -18,7 +18,7 @@ from clutterbt.skills.clear_then_grasp.obstacles.extract import extract_objects
 from clutterbt.skills.clear_then_grasp.obstacles.interference import paper_interfering
 from clutterbt.skills.clear_then_grasp.types import Detection, TableEstimate, TableObject
 
-from tests.skills.clear_then_grasp.conftest import Scene
+from tests.skills.clear_then_grasp.tablestage import Scene
 
 
 @pytest.fixture(scope="module")

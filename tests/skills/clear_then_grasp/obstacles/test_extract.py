@@ -24,7 +24,7 @@ from clutterbt.skills.clear_then_grasp.obstacles.extract import (
     pass_through_box,
 )
 
-from tests.skills.clear_then_grasp.conftest import Scene
+from tests.skills.clear_then_grasp.tablestage import Scene
 
 POSITION_TOLERANCE_M = 0.01
 """Each object's position (its footprint's centroid) within 1 cm of the truth (measured: 0.5-7 mm, the bottle's the most)."""

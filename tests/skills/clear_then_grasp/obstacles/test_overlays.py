@@ -11,7 +11,7 @@ from clutterbt.skills.clear_then_grasp.obstacles.association import estimate_tab
 from clutterbt.skills.clear_then_grasp.obstacles.overlays import TARGET_RGB, cluster_overlay
 from clutterbt.skills.core.perception.projection import colour_model, project_points
 
-from tests.skills.clear_then_grasp.conftest import Scene
+from tests.skills.clear_then_grasp.tablestage import Scene
 
 
 def test_the_overlay_tints_each_cluster_and_outlines_the_target_in_blue(fig7: Scene) -> None:
