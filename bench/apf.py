@@ -9,8 +9,9 @@ a scene whose target is of that class; without, the scene's own target class), c
 ``overhead`` camera once and runs paper B's perception on the frame alone
 (:func:`~clutterbt.skills.clear_then_grasp.obstacles.association.estimate_table`, the robot's
 points removed by the self-filter at the arm's measured joint positions). The detections come from
-a :data:`~clutterbt.skills.clear_then_grasp.obstacles.association.DetectionSource`; until the SSD is
-built it is :func:`clutterbt.bench.detections.segmentation_detections`, boxes drawn from the
+a :data:`~clutterbt.skills.clear_then_grasp.obstacles.association.DetectionSource` (``apf``'s
+``detector`` argument makes it from the capture); until the SSD is built it is
+:func:`segmentation_source`, :func:`clutterbt.bench.detections.segmentation_detections`' boxes drawn from the
 simulator's segmentation (a labeller's boxes, as LabelImg's for the paper's data set) — the one
 place the ground truth enters, and only as detections.
 
@@ -47,7 +48,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -61,10 +62,11 @@ if TYPE_CHECKING:
     from clutterbt.backends.robot_model import RobotModel
     from clutterbt.backends.types import RGBDFrame
     from clutterbt.backends.workspace import Workspace
+    from clutterbt.skills.clear_then_grasp.obstacles.association import DetectionSource
     from clutterbt.skills.clear_then_grasp.relocation.placement import Relocation
     from clutterbt.skills.clear_then_grasp.types import Detection, TableEstimate, TableObject
 
-__all__ = ["COMMAND", "ApfCommand", "TableCapture", "apf", "capture_table", "draw_map"]
+__all__ = ["COMMAND", "ApfCommand", "TableCapture", "apf", "capture_table", "draw_map", "segmentation_source"]
 
 CLASSES = ("apple", "banana", "cup", "bottle")
 POLICY_NAMES = ("apf", "random", "nearest")
@@ -295,8 +297,28 @@ def _spot_json(relocation: Relocation) -> dict[str, Any] | None:
     }
 
 
-def apf(seed: int, out_dir: Path, target: str | None = None, policy: str = "apf", renderer: str = "egl") -> list[Path]:
+def segmentation_source(capture: TableCapture) -> DetectionSource:
+    """The stand-in detector of a capture: :func:`clutterbt.bench.detections.segmentation_detections` bound to its segmentation and labels."""
+    from clutterbt.bench.detections import segmentation_detections  # noqa: PLC0415
+
+    def detect(frame: RGBDFrame) -> Sequence[Detection]:
+        return segmentation_detections(frame, capture.segmentation, capture.labels)
+
+    return detect
+
+
+def apf(
+    seed: int,
+    out_dir: Path,
+    target: str | None = None,
+    policy: str = "apf",
+    renderer: str = "egl",
+    detector: Callable[[TableCapture], DetectionSource] = segmentation_source,
+) -> list[Path]:
     """Capture the seed's table scene, perceive it, relocate the interfering obstacles, draw and write everything into ``out_dir``.
+
+    ``detector`` makes the capture's detection source (default: :func:`segmentation_source`; the
+    SSD, once built, is ``lambda capture: ssd``, a function of the frame alone).
 
     Returns:
         The paths written (see the module docstring).
@@ -311,7 +333,6 @@ def apf(seed: int, out_dir: Path, target: str | None = None, policy: str = "apf"
         raise UsageError(f"unknown renderer {renderer!r}; expected one of: egl, tiny")
     output_directory(out_dir)
     from clutterbt.backends.sim.snapshot import write_png  # noqa: PLC0415 - heavy: imported when run
-    from clutterbt.bench.detections import segmentation_detections  # noqa: PLC0415
     from clutterbt.skills.clear_then_grasp.obstacles.association import estimate_table  # noqa: PLC0415
     from clutterbt.skills.clear_then_grasp.obstacles.extract import ExtractionError  # noqa: PLC0415
     from clutterbt.skills.clear_then_grasp.obstacles.interference import PAPER_RULE, paper_interference  # noqa: PLC0415
@@ -323,9 +344,7 @@ def apf(seed: int, out_dir: Path, target: str | None = None, policy: str = "apf"
     capture = capture_table(seed, target, renderer)
     frame = capture.frame
 
-    def detect(shot: RGBDFrame) -> Sequence[Detection]:
-        return segmentation_detections(shot, capture.segmentation, capture.labels)
-
+    detect = detector(capture)
     try:
         estimate: TableEstimate = estimate_table(
             frame, detect(frame), capture.target_class, capture.workspace.table, exclude=self_filter(capture.robot, capture.joint_positions)
