@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from clutterbt.backends.camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH
 from clutterbt.backends.frames import look_at
 from clutterbt.backends.types import RGBDFrame
@@ -24,7 +23,7 @@ def test_projecting_the_deprojected_depth_pixels_gives_them_back() -> None:
     uv, visible = project_points(points, frame.T_world_camera, frame.intrinsics)
     v, u = np.mgrid[0 : KINECT_V2_DEPTH.height, 0 : KINECT_V2_DEPTH.width]
     assert visible.all()
-    assert uv == pytest.approx(np.column_stack([u.ravel(), v.ravel()]), abs=1e-6)
+    assert np.max(np.abs(uv - np.column_stack([u.ravel(), v.ravel()]))) < 1e-6
 
 
 def test_in_the_unregistered_colour_image_a_depth_pixel_lands_where_the_shared_rays_say() -> None:
@@ -35,7 +34,7 @@ def test_in_the_unregistered_colour_image_a_depth_pixel_lands_where_the_shared_r
     expected = np.column_stack(
         [KINECT_V2_COLOUR_QHD.fx * rays[:, 0] + KINECT_V2_COLOUR_QHD.cx, KINECT_V2_COLOUR_QHD.fy * rays[:, 1] + KINECT_V2_COLOUR_QHD.cy]
     )
-    assert uv == pytest.approx(expected, abs=1e-6)
+    assert np.max(np.abs(uv - expected)) < 1e-6
     assert visible.mean() > 0.6, "the colour camera's narrower vertical view leaves out the top and bottom rows"
 
 
