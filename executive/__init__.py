@@ -14,6 +14,7 @@ points only when a registry is built.
 from clutterbt.executive.api import run_tree
 from clutterbt.executive.errors import ClutterbtError, Diagnostic, RegistryError, SourceLocation, TreeError, UsageError
 from clutterbt.executive.loading.load import LoadedTree, load_tree, validate_tree
+from clutterbt.executive.loading.ptypes import one_of
 from clutterbt.executive.node import Node
 from clutterbt.executive.registry import NodeRegistry
 from clutterbt.executive.running.build import BuiltTree, MockRule, build_tree
@@ -42,6 +43,7 @@ __all__ = [
     "WallClock",
     "build_tree",
     "load_tree",
+    "one_of",
     "run_tree",
     "validate_tree",
 ]

@@ -18,7 +18,7 @@ from typing import Any
 
 from clutterbt.executive.errors import Diagnostic, SourceLocation, TreeError
 from clutterbt.executive.loading.locate import display_path, find_tree
-from clutterbt.executive.loading.ptypes import PARAM_TYPES, TypeMismatch, conform
+from clutterbt.executive.loading.ptypes import PARAM_TYPES, TypeMismatch, conform, one_of
 from clutterbt.executive.loading.spec import Binding, BindingKind, Direction, InterfacePort, NodeKind, NodeSpec, ParamSpec, RunConfig, TreeSpec
 from clutterbt.executive.loading.vocabulary import KEYWORDS, NODE_NAME_KEY, REQUIRED, SUBTREE
 from clutterbt.executive.loading.yamlsource import LocatedList, LocatedMap, load_located
@@ -166,14 +166,19 @@ class _Parser:
                 params[name] = ParamSpec(name, infer_type(body), plain(body), True, "", where)
                 continue
             for field_name in body:
-                if field_name not in ("type", "default", "description"):
+                if field_name not in ("type", "default", "description", "choices"):
                     self.error(
                         body.key_locs[field_name],
-                        f"unknown field '{field_name}' of parameter '{name}'{suggest(str(field_name), ('type', 'default', 'description'))}",
+                        f"unknown field '{field_name}' of parameter '{name}'{suggest(str(field_name), ('type', 'default', 'description', 'choices'))}",
                     )
             has_default = "default" in body
             default = plain(body.get("default"))
-            if "type" in body:
+            if "choices" in body:
+                closed = self._choices(body, f"parameter '{name}'")
+                if closed is None:
+                    continue
+                data_type = closed
+            elif "type" in body:
                 data_type = parse_type_name(body["type"])
                 if data_type is None:
                     self.error(
@@ -203,7 +208,7 @@ class _Parser:
         if not isinstance(section, LocatedMap):
             self.error(loc, "'ports' must map port names to {direction, type, required, default, description}")
             return ports
-        fields = ("direction", "type", "required", "default", "description")
+        fields = ("direction", "type", "required", "default", "description", "choices")
         for name, body in section.items():
             where = section.key_locs[name]
             if not isinstance(name, str) or not _IDENT_RE.match(name):
@@ -220,9 +225,14 @@ class _Parser:
             except ValueError:
                 self.error(body.value_locs.get("direction", body.loc), f"port '{name}' needs 'direction': in, out or inout")
                 continue
-            data_type = parse_type_name(body.get("type", "any"))
+            if "choices" in body:
+                data_type = self._choices(body, f"port '{name}'")
+            else:
+                data_type = parse_type_name(body.get("type", "any"))
+                if data_type is None:
+                    self.error(body.value_locs["type"], f"unknown type {body['type']!r} of port '{name}'")
+                    continue
             if data_type is None:
-                self.error(body.value_locs["type"], f"unknown type {body['type']!r} of port '{name}'")
                 continue
             has_default = "default" in body
             default = plain(body.get("default"))
@@ -238,6 +248,17 @@ class _Parser:
                 required = True
             ports[name] = InterfacePort(name, direction, data_type, required, default, has_default, str(body.get("description", "")), where)
         return ports
+
+    def _choices(self, body: LocatedMap, what: str) -> Any:
+        """The ``one_of`` type of a declaration's ``choices`` (a list of text; ``type``, if given, must be ``str``), or None after an error."""
+        raw = body["choices"]
+        if not isinstance(raw, list) or not raw or not all(isinstance(c, str) for c in raw):
+            self.error(body.value_locs["choices"], f"'choices' of {what} must be a list of text, e.g. [apf, random, nearest]")
+            return None
+        if "type" in body and body["type"] != "str":
+            self.error(body.value_locs["type"], f"{what} has choices, so its type is str, not {body['type']!r}")
+            return None
+        return one_of(*(str(c) for c in raw))
 
     def parse_blackboard(self, section: Any, loc: SourceLocation) -> dict[str, Binding]:
         entries: dict[str, Binding] = {}

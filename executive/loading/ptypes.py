@@ -33,6 +33,29 @@ class TypeMismatch(ValueError):
     """A value does not have the declared type."""
 
 
+class OneOfMeta(type):
+    """The metaclass of :func:`one_of` types: ``isinstance(value, T)`` is membership in ``T.choices``."""
+
+    choices: tuple[str, ...]
+
+    def __instancecheck__(cls, value: Any) -> bool:
+        return isinstance(value, str) and value in cls.choices
+
+
+def one_of(*choices: str) -> type[str]:
+    """A port type that takes only ``choices`` (a detector's classes, a policy's names): ``PortInformation(one_of("a", "b"))``.
+
+    It is a class whose instance check is membership, so py_trees' own port checks (the default
+    value, every read and write) and the loader's (a literal or ``$parameter`` outside the set is
+    an error at load time, with its file and line) both hold it. (``typing.Literal`` would say the
+    same to a type checker, but py_trees' checks cannot take it.)
+    """
+    if not choices or not all(isinstance(c, str) for c in choices):
+        raise ValueError(f"one_of needs one or more strings, got {choices!r}")
+    made = OneOfMeta(f"one_of({', '.join(repr(c) for c in choices)})", (str,), {"choices": tuple(choices), "__module__": __name__})
+    return typing.cast(type[str], made)
+
+
 def type_name(data_type: Any) -> str:
     """A short readable name for a port or parameter type, e.g. ``float`` or ``list[float]``."""
     if data_type is object or data_type is Any:
@@ -40,8 +63,9 @@ def type_name(data_type: Any) -> str:
     origin = typing.get_origin(data_type)
     if origin is typing.Union or origin is types.UnionType:
         return " | ".join(type_name(arg) for arg in typing.get_args(data_type))
-    if origin is typing.Literal:
-        return "one of " + ", ".join(repr(arg) for arg in typing.get_args(data_type))
+    choices = getattr(data_type, "choices", None)
+    if isinstance(data_type, OneOfMeta) and choices is not None:
+        return "one of " + ", ".join(repr(c) for c in choices)
     if origin is not None:
         args = ", ".join(type_name(arg) for arg in typing.get_args(data_type))
         return f"{getattr(origin, '__name__', str(origin))}[{args}]"
@@ -59,7 +83,7 @@ def is_literal_type(data_type: Any) -> bool:
         return all(is_literal_type(arg) for arg in typing.get_args(data_type))
     if origin in (list, dict, tuple):
         return all(is_literal_type(arg) for arg in typing.get_args(data_type))
-    if origin is typing.Literal:
+    if isinstance(data_type, OneOfMeta):
         return True
     return data_type in (str, int, float, bool, list, dict, tuple, type(None))
 
@@ -80,11 +104,6 @@ def conform(value: Any, data_type: Any, what: str = "value") -> Any:
                 return conform(value, arg, what)
             except TypeMismatch:
                 continue
-        raise _mismatch(value, data_type, what)
-    if origin is typing.Literal:
-        # A closed set of values (a detector's classes, a policy's names): the value must be one of them.
-        if any(type(value) is type(arg) and value == arg for arg in args):
-            return value
         raise _mismatch(value, data_type, what)
     if origin is list or data_type is list:
         if not isinstance(value, list):
@@ -139,7 +158,7 @@ def parse_text(text: str, data_type: Any, what: str = "value") -> Any:
     """
     if data_type is str:
         return text
-    if typing.get_origin(data_type) is typing.Literal and all(isinstance(arg, str) for arg in typing.get_args(data_type)):
+    if isinstance(data_type, OneOfMeta):
         return conform(text, data_type, what)
     if data_type is float:
         # YAML 1.1 reads "1e-3" as text; Python's float() reads every usual spelling of a number.
@@ -166,13 +185,10 @@ def compatible(written: Any, read: Any) -> bool:
         return True
     read_origin = typing.get_origin(read) or read
     written_origin = typing.get_origin(written) or written
-    if read_origin is typing.Literal or written_origin is typing.Literal:
-        # A literal's values are of their plain types: a str written may be read as a Literal of
-        # strings (the literal check of the value happens where it is known, at load or at run time).
-        def plain(side: Any) -> set[type]:
-            return {type(arg) for arg in typing.get_args(side)} if typing.get_origin(side) is typing.Literal else {side}
-
-        return all(any(compatible(w, r) for r in plain(read)) for w in plain(written))
+    if isinstance(read, OneOfMeta) or isinstance(written, OneOfMeta):
+        # A closed set's values are strings: a str written may be read from a one_of port (the value
+        # itself is checked where it is known: at load for a literal, when the node reads it at run time).
+        return (str if isinstance(written, OneOfMeta) else written) is str or written is read
     if read_origin is typing.Union or read_origin is types.UnionType:
         return any(compatible(written, arg) for arg in typing.get_args(read))
     if written_origin is typing.Union or written_origin is types.UnionType:

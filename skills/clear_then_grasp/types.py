@@ -9,7 +9,9 @@ mutates its inputs.
 
 from __future__ import annotations
 
+import typing
 from dataclasses import dataclass
+from typing import Literal, TypeAlias
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,7 +20,10 @@ __all__ = ["CLASSES", "Detection", "FloatArray", "TableEstimate", "TableObject",
 
 FloatArray = NDArray[np.float64]
 
-CLASSES: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
+TargetClass: TypeAlias = Literal["apple", "banana", "cup", "bottle"]
+"""A class the detector knows: the type of a tree's target port, so an unknown class is a load-time error."""
+
+CLASSES: tuple[str, ...] = typing.get_args(TargetClass)
 """The detector's object classes (paper B, Sec. IV-A), in its output order (index 0 is background in the network)."""
 
 

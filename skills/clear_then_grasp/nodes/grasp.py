@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from clutterbt.backends.types import JointTrajectory
+from clutterbt.executive.loading.ptypes import one_of
 from clutterbt.skills.clear_then_grasp.types import TableEstimate
 from clutterbt.skills.core.nodes.base import PlannerNode
 from clutterbt.skills.core.planning.commands import PlanFailure
@@ -33,8 +34,9 @@ if TYPE_CHECKING:
 
 __all__ = ["RULES", "FindInterfering", "PlanGrasp", "PlanPlace"]
 
-RULES: tuple[str, ...] = ("planning",)
-"""``FindInterfering``'s rules: ``planning`` (the planning-scene check, :mod:`~clutterbt.skills.clear_then_grasp.grasp.interference`)."""
+RULES: tuple[str, ...] = ("planning", "paper")
+"""``FindInterfering``'s rules: ``planning`` (the planning-scene check, :mod:`~clutterbt.skills.clear_then_grasp.grasp.interference`)
+and ``paper`` (close to the target and higher than it, :mod:`~clutterbt.skills.clear_then_grasp.obstacles.interference`)."""
 
 
 class _GraspPlanner(PlannerNode):
@@ -164,7 +166,12 @@ class FindInterfering(_GraspPlanner):
     INPUT_PORTS = {
         "estimate": PortInformation(TableEstimate, description="the perceived table (the target and the obstacles)"),
         "arm": PortInformation(str, description="the arm that would grasp"),
-        "rule": PortInformation(str, required=False, default_value="planning", description="how to decide: planning (the planning-scene check)"),
+        "rule": PortInformation(
+            one_of(*RULES),
+            required=False,
+            default_value="planning",
+            description="planning (the planning-scene check) or paper (close and higher)",
+        ),
         "select": PortInformation(str, required=False, default_value="fewest", description="which to move: fewest, best or all"),
         "seed": PortInformation(int, required=False, default_value=0, description="seeds the IK restarts"),
     }
@@ -189,6 +196,8 @@ class FindInterfering(_GraspPlanner):
         estimate: TableEstimate = self.get_input("estimate")
         if estimate.target is None:
             return self.fail("no target in the estimate: nothing to check the obstacles against")
+        if rule == "paper":
+            return self._paper(estimate)
         report = find_interfering(self.planning_scene(), estimate, self.arm_q(arm), arm=arm, hand_open=self.hand_open(), params=self.params())
         ids = list(report.must_move(select))  # narrowed to a Policy by the check above
         reasons = [report.verdict(i).reason for i in ids]
@@ -209,6 +218,30 @@ class FindInterfering(_GraspPlanner):
             self.feedback_message = f"move {', '.join(map(str, ids))} ({select})"
         else:
             self.feedback_message = "no grasp of the target is feasible, whatever is moved"
+        return Status.SUCCESS
+
+    def _paper(self, estimate: TableEstimate) -> Status:
+        """The paper's rule: every obstacle close to the target and higher than it, nearest first (``select`` does not apply)."""
+        from clutterbt.skills.clear_then_grasp.obstacles.interference import paper_interference  # noqa: PLC0415 - loaded when used
+
+        target = estimate.target_object
+        assert target is not None  # checked by the caller
+        verdicts = [v for v in paper_interference(target, estimate.obstacles) if v.interferes]
+        ids = [v.obstacle for v in verdicts]
+        reasons = [f"{v.gap_m * 100:.1f} cm from the target and {v.height_excess_m * 100:.1f} cm higher" for v in verdicts]
+        self.set_output("interfering", ids)
+        self.set_output("reasons", reasons)
+        self.set_output("first", ids[0] if ids else -1)
+        self.set_output("report", None)
+        self.emit(
+            "interference",
+            target=estimate.target,
+            graspable=not ids,
+            move=ids,
+            verdicts={str(i): r for i, r in zip(ids, reasons, strict=True)},
+            rule="paper",
+        )
+        self.feedback_message = f"move {', '.join(map(str, ids))} (paper's rule)" if ids else "nothing close and higher (paper's rule)"
         return Status.SUCCESS
 
 

@@ -54,6 +54,7 @@ __all__ = [
     "moved",
     "nearest_spot",
     "random_spot",
+    "ranked_spots",
     "relocate",
 ]
 
@@ -231,6 +232,29 @@ def random_spot(field: PotentialField, free: BoolArray, rng: np.random.Generator
     if len(candidates) == 0:
         return None
     return _spot(field, int(candidates[int(rng.integers(len(candidates)))]))
+
+
+def ranked_spots(relocation: Relocation, limit: int, seed: int = 0) -> list[Spot]:
+    """The free cells in the order the relocation's policy prefers them, at most ``limit``: what a planner tries in turn.
+
+    The policy's choice is the minimum over the cells the arm can reach and place on: the caller
+    tries these until one plans (the planner's veto, applied lazily, so only the cells it needs are
+    planned). ``apf``: by total (Eq. 3), then distance to the obstacle, then flat index (the first
+    is :func:`apf_spot`'s); ``nearest``: by distance, then flat index (the first is
+    :func:`nearest_spot`'s); ``random``: a uniform random order drawn with ``default_rng(seed)``.
+    """
+    field, free = relocation.field, relocation.free
+    candidates = np.flatnonzero(free.ravel())
+    if len(candidates) == 0 or limit <= 0:
+        return []
+    distance = field.grid.distance_to(field.origin).ravel()[candidates]
+    if relocation.policy == "apf":
+        order = candidates[np.lexsort((candidates, distance, field.total.ravel()[candidates]))]
+    elif relocation.policy == "nearest":
+        order = candidates[np.lexsort((candidates, distance))]
+    else:
+        order = np.random.default_rng(seed).permutation(candidates)
+    return [_spot(field, int(index)) for index in order[:limit]]
 
 
 def relocate(

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal, Optional
+from typing import Any, Optional
 
 import pytest
-from clutterbt.executive.loading.ptypes import TypeMismatch, compatible, conform, is_literal_type, parse_text, type_name
+from clutterbt.executive.loading.ptypes import TypeMismatch, compatible, conform, is_literal_type, one_of, parse_text, type_name
 
 
 class Opaque:
@@ -251,28 +251,43 @@ def test_other_classes_are_not_literal_types(data_type: Any) -> None:
     assert not is_literal_type(data_type)
 
 
-# -- Literal: a closed set of values ----------------------------------------------------------
+# -- one_of: a closed set of values -----------------------------------------------------------
 
-Fruit = Literal["apple", "banana"]
+Fruit = one_of("apple", "banana")
 
 
-def test_a_literal_type_takes_only_its_values_and_names_them_when_it_refuses() -> None:
+def test_a_one_of_type_takes_only_its_values_and_names_them_when_it_refuses() -> None:
     assert conform("apple", Fruit) == "apple"
+    assert isinstance("banana", Fruit)
+    assert not isinstance("pear", Fruit)
     with pytest.raises(TypeMismatch, match=r"--set target must be one of 'apple', 'banana', got str 'pear'"):
         conform("pear", Fruit, "--set target")
     with pytest.raises(TypeMismatch):
-        conform(1, Literal[True])  # a value of another type that compares equal is not the literal
+        conform(1, Fruit)
 
 
-def test_a_literal_of_strings_parses_command_line_text_verbatim() -> None:
+def test_a_one_of_type_parses_command_line_text_verbatim() -> None:
     assert parse_text("banana", Fruit) == "banana"
     with pytest.raises(TypeMismatch):
-        parse_text("cherry", Fruit)
+        parse_text("yes", Fruit)  # YAML would read it as a bool; as text it is still not a fruit
 
 
-def test_a_literal_is_a_literal_type_readable_from_its_plain_type_and_named_readably() -> None:
+def test_a_one_of_type_is_a_literal_type_readable_from_a_str_and_named_readably() -> None:
     assert is_literal_type(Fruit)
     assert compatible(str, Fruit)
     assert compatible(Fruit, str)
     assert not compatible(int, Fruit)
     assert type_name(Fruit) == "one of 'apple', 'banana'"
+
+
+def test_one_of_needs_strings() -> None:
+    with pytest.raises(ValueError, match="one or more strings"):
+        one_of()
+
+
+def test_py_trees_port_checks_hold_a_one_of_type() -> None:
+    from py_trees.ports import PortInformation
+
+    assert PortInformation(Fruit, default_value="apple").default_value == "apple"
+    with pytest.raises(TypeError):
+        PortInformation(Fruit, default_value="pear")

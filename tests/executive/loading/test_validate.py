@@ -873,12 +873,11 @@ class TestParameters:
         assert node_at(loaded, "/Log").ports["message"].value == "$HOME"
 
 
-# == a closed set of values (typing.Literal ports) ================================================
+# == a closed set of values (one_of ports) ========================================================
 
 
-def test_a_parameter_bound_to_a_literal_port_is_checked_at_load_with_its_file_and_line(trees: TreeFiles) -> None:
-    from typing import Literal
-
+def test_a_parameter_bound_to_a_one_of_port_is_checked_at_load_with_its_file_and_line(trees: TreeFiles) -> None:
+    from clutterbt.executive.loading.ptypes import one_of
     from clutterbt.executive.node import Node
     from py_trees.common import Status
     from py_trees.ports import PortInformation
@@ -886,7 +885,7 @@ def test_a_parameter_bound_to_a_literal_port_is_checked_at_load_with_its_file_an
     class Pick(Node):
         """Picks one of the known fruits."""
 
-        INPUT_PORTS = {"fruit": PortInformation(Literal["apple", "banana"], description="which")}
+        INPUT_PORTS = {"fruit": PortInformation(one_of("apple", "banana"), description="which")}
         OUTPUT_PORTS: dict[str, PortInformation] = {}
 
         def update(self) -> Status:
@@ -904,3 +903,31 @@ def test_a_parameter_bound_to_a_literal_port_is_checked_at_load_with_its_file_an
     diagnostic = trees.error(text, params={"fruit": "pear"})
     assert str(diagnostic.location).startswith("main.yaml:5:")
     assert "must be one of 'apple', 'banana', got str 'pear'" in diagnostic.message
+
+
+def test_choices_close_a_parameter_and_a_subtree_port_to_a_set_of_values(trees: TreeFiles) -> None:
+    trees.write(
+        "sub.yaml",
+        """\
+        tree: sub
+        ports:
+          mode: {direction: in, choices: [fast, careful], default: careful}
+        root:
+          Log: {message: "{mode}"}
+        """,
+    )
+    text = """\
+        tree: t
+        params:
+          speed: {choices: [fast, careful], default: fast}
+        root:
+          subtree: {file: sub, name: Sub, ports: {mode: $speed}}
+        """
+    assert trees.load(text).resolved.params["speed"] == "fast"
+    wrong = trees.error(text, params={"speed": "reckless"})
+    assert str(wrong.location) == "main.yaml:3:3"
+    assert wrong.message.endswith("must be one of 'fast', 'careful', got str 'reckless' (declared here)")
+    literal = trees.error(text.replace("$speed", "sloppy"))
+    assert "must be one of 'fast', 'careful', got str 'sloppy'" in literal.message
+    bad = trees.error(text.replace("choices: [fast, careful]", "choices: fast"))
+    assert bad.message == "'choices' of parameter 'speed' must be a list of text, e.g. [apf, random, nearest]"

@@ -1,0 +1,85 @@
+# Paper B: clear the obstacles in the way of the target's grasp, then grasp it (the MICO2 table world).
+#   clutterbt run clear_then_grasp --backend sim --seed 3 --set target=apple
+# One cycle: perceive the table (SSD detection, Euclidean clusters, the target's cluster); find the
+# obstacles that interfere with the target's grasp; when none does, the table is clear; else move
+# the first of them to the minimum of its potential field (relocate_one.yaml) and perceive again.
+# At most max_relocations moves; then grasp and lift the target (grasp_target.yaml). With
+# relocate: false nothing is moved (the no_relocation baseline): the grasp is tried as things are.
+tree: clear_then_grasp
+description: Detect the target; move each obstacle in the way of its grasp to its potential field's minimum, perceiving again after each move; grasp and lift the target (paper B).
+params:
+  target: {type: str, default: apple, description: "the class to grasp: apple, banana, cup or bottle (the detector's classes: checked at load)"}
+  placement: {choices: [apf, random, nearest], default: apf, description: "where a moved obstacle goes: apf (the paper's potential field), random or nearest"}
+  interference: {choices: [planning, paper], default: planning, description: "which obstacles are in the way: planning (the planning-scene check) or paper (close and higher)"}
+  relocate: {type: bool, default: true, description: "false: grasp without moving anything (the no_relocation baseline)"}
+  max_relocations: {type: int, default: 6, description: "obstacles moved at most"}
+  max_cycles: {type: int, default: 10, description: "perceive-decide cycles at most (a failed move is retried from a new perception)"}
+blackboard:
+  relocations: 0
+  clear: false
+  gave_up: false
+run:
+  backend_options: {world: table}
+  tick_period: 0.05
+  max_duration: 900
+root:
+  sequence:
+    name: ClearThenGrasp
+    memory: true
+    children:
+      - retry:
+          name: UntilClear
+          attempts: $max_cycles
+          child:
+            sequence:
+              name: Cycle
+              memory: true
+              children:
+                - PerceiveTable: {camera: overhead, target: $target, estimate: "{estimate}"}
+                - FindInterfering: {arm: arm, estimate: "{estimate}", rule: $interference, interfering: "{interfering}", first: "{obstacle}", reasons: "{reasons}"}
+                - selector:
+                    name: ClearOrMove
+                    memory: true
+                    children:
+                      - sequence:
+                          name: Clear
+                          memory: true
+                          children:
+                            - Check: {name: NothingInTheWay, value: "{obstacle}", op: "==", expected: -1}
+                            - Set: {name: TableClear, value: true, output: "{clear}"}
+                      - sequence:
+                          name: GraspAsItIs
+                          memory: true
+                          children:
+                            - Check: {name: NotRelocating, value: $relocate, expected: false}
+                            - Set: {name: ClearEnough, value: true, output: "{clear}"}
+                      - sequence:
+                          name: MoveOne
+                          memory: true
+                          children:
+                            - Check: {name: RelocationsLeft, value: "{relocations}", op: "<", expected: $max_relocations}
+                            - Increment: {name: CountRelocation, value: "{relocations}", result: "{relocations}"}
+                            - subtree: {file: relocate_one, name: RelocateOne, ports: {estimate: "{estimate}", obstacle: "{obstacle}", placement: $placement}}
+                      - sequence:
+                          name: OutOfRelocations
+                          memory: true
+                          children:
+                            - Check: {name: NoRelocationsLeft, value: "{relocations}", op: ">=", expected: $max_relocations}
+                            - Set: {name: GiveUp, value: true, output: "{gave_up}"}
+                - selector:
+                    name: CycleEnd
+                    memory: true
+                    children:
+                      - Check: {name: IsClear, value: "{clear}", expected: true}
+                      - Check: {name: GaveUp, value: "{gave_up}", expected: true}
+      - selector:
+          name: Outcome
+          memory: true
+          children:
+            - sequence:
+                name: GraspWhenClear
+                memory: true
+                children:
+                  - Check: {name: Cleared, value: "{clear}", expected: true}
+                  - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}"}}
+            - Failure: {name: LimitsUsedUp, message: "gave up: max_relocations obstacles moved and the target's grasp is still blocked"}

@@ -1,0 +1,41 @@
+# Paper B, Sec. III, as a subtree: grasp one interfering obstacle, lift it, carry it to the spot its
+# placement policy chooses (the potential field's minimum by default, among the cells the arm can
+# reach and place on), put it down and let go, bring the arm home. FAILURE when it cannot be
+# grasped, the grasp slips or closes on nothing, or no spot plans: the gripper is opened and the
+# arm brought home first, so the includer can perceive again.
+tree: relocate_one
+description: Grasp an obstacle, carry it to its placement policy's spot, let go, go home.
+ports:
+  estimate: {direction: in, description: "the perceived table (the obstacle where it stands)"}
+  obstacle: {direction: in, type: int, description: "the id of the obstacle to move"}
+  placement: {direction: in, choices: [apf, random, nearest], default: apf, description: "where the obstacle goes: apf, random or nearest"}
+root:
+  selector:
+    name: RelocateOrRecover
+    memory: true
+    children:
+      - sequence:
+          name: Relocate
+          memory: true
+          children:
+            - PlanGrasp: {arm: arm, estimate: "{estimate}", object: "{obstacle}", approach: "{approach}", lift: "{lift}", width: "{width}", grasp: "{grasp}"}
+            - OpenGripper: {name: OpenFirst}
+            - ExecuteTrajectory: {name: Approach, arm: arm, trajectory: "{approach}"}
+            - CloseGripper: {name: Close}
+            - ExecuteTrajectory: {name: Lift, arm: arm, trajectory: "{lift}"}
+            - CheckGrasp: {name: Holding, expected_width: "{width}"}
+            - PlanRelocation: {arm: arm, estimate: "{estimate}", grasp: "{grasp}", policy: "{placement}", carry: "{carry}", lower: "{lower}", retreat: "{retreat}", spot: "{spot}"}
+            - ExecuteTrajectory: {name: Carry, arm: arm, trajectory: "{carry}"}
+            - ExecuteTrajectory: {name: Lower, arm: arm, trajectory: "{lower}"}
+            - OpenGripper: {name: Release}
+            - ExecuteTrajectory: {name: Retreat, arm: arm, trajectory: "{retreat}"}
+            - PlanHome: {name: PlanHome, arm: arm, trajectory: "{home}"}
+            - ExecuteTrajectory: {name: GoHome, arm: arm, trajectory: "{home}"}
+      - sequence:
+          name: Recover
+          memory: true
+          children:
+            - OpenGripper: {name: LetGo}
+            - PlanHome: {name: PlanRecoverHome, arm: arm, trajectory: "{recover}"}
+            - ExecuteTrajectory: {name: RecoverHome, arm: arm, trajectory: "{recover}"}
+            - Failure: {message: "relocation failed: see the first failure above"}
