@@ -12,12 +12,14 @@ params:
   placement: {choices: [apf, random, nearest], default: apf, description: "where a moved obstacle goes: apf (the paper's potential field), random or nearest"}
   interference: {choices: [planning, paper], default: planning, description: "which obstacles are in the way: planning (the planning-scene check) or paper (close and higher)"}
   relocate: {type: bool, default: true, description: "false: grasp without moving anything (the no_relocation baseline)"}
-  max_relocations: {type: int, default: 6, description: "obstacles moved at most"}
+  max_relocations: {type: int, default: 6, description: "relocation attempts at most (a failed one counts)"}
   max_cycles: {type: int, default: 10, description: "perceive-decide cycles at most (a failed move is retried from a new perception)"}
 blackboard:
   relocations: 0
   clear: false
+  stuck: false
   gave_up: false
+  why: "gave up: the search for a clear grasp ended without one"
 run:
   backend_options: {world: table}
   tick_period: 0.05
@@ -36,11 +38,25 @@ root:
               memory: true
               children:
                 - PerceiveTable: {camera: overhead, target: $target, estimate: "{estimate}"}
-                - FindInterfering: {arm: arm, estimate: "{estimate}", rule: $interference, interfering: "{interfering}", first: "{obstacle}", reasons: "{reasons}"}
+                # A grasp that no movable set of obstacles frees will not be freed by perceiving again:
+                # the search stops there (FindInterfering's message says which obstacles cannot be picked up).
+                - selector:
+                    name: WayOrStuck
+                    memory: true
+                    children:
+                      - FindInterfering: {arm: arm, estimate: "{estimate}", rule: $interference, interfering: "{interfering}", first: "{obstacle}", reasons: "{reasons}"}
+                      - sequence:
+                          name: Stuck
+                          memory: true
+                          children:
+                            - Set: {name: CannotClear, value: true, output: "{stuck}"}
+                            - Set: {name: StopTrying, value: true, output: "{gave_up}"}
+                            - Set: {name: SayBlocked, value: "gave up: the target's grasp is blocked by obstacles that cannot be picked up (FindInterfering names them)", output: "{why}"}
                 - selector:
                     name: ClearOrMove
                     memory: true
                     children:
+                      - Check: {name: IsStuck, value: "{stuck}", expected: true}
                       - sequence:
                           name: Clear
                           memory: true
@@ -66,20 +82,18 @@ root:
                           children:
                             - Check: {name: NoRelocationsLeft, value: "{relocations}", op: ">=", expected: $max_relocations}
                             - Set: {name: GiveUp, value: true, output: "{gave_up}"}
+                            - Set: {name: SayLimits, value: "gave up: max_relocations relocation attempts made and the target's grasp is still blocked", output: "{why}"}
                 - selector:
                     name: CycleEnd
                     memory: true
                     children:
                       - Check: {name: IsClear, value: "{clear}", expected: true}
                       - Check: {name: GaveUp, value: "{gave_up}", expected: true}
+      # Clear: grasp (its own failure is the run's reason); not clear: stop, saying why.
       - selector:
-          name: Outcome
+          name: EnsureClear
           memory: true
           children:
-            - sequence:
-                name: GraspWhenClear
-                memory: true
-                children:
-                  - Check: {name: Cleared, value: "{clear}", expected: true}
-                  - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}"}}
-            - Failure: {name: LimitsUsedUp, message: "gave up: max_relocations obstacles moved and the target's grasp is still blocked"}
+            - Check: {name: Cleared, value: "{clear}", expected: true}
+            - Failure: {name: NotCleared, message: "{why}"}
+      - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}"}}

@@ -111,6 +111,28 @@ class SimOracle:
         """``T_world_object`` (4x4) of every object now, by body id."""
         return {body: self.pose(body) for body in self._objects}
 
+    def surface_points(self, body_id: int, spacing_m: float = 0.005) -> FloatArray:
+        """Points (N, 3) on the object's whole surface now, world frame, m: its mesh's vertices and a grid on every triangle.
+
+        Each triangle gets about one point per ``spacing_m`` squared of its area (barycentric grid,
+        no randomness), so a scorer can rebuild the object's true geometry (a benchmark's ground-truth
+        obstacles).
+        """
+        _, (vertices, triangles) = self._mesh(self.identity(body_id))
+        corners = np.asarray(vertices, dtype=np.float64)[np.asarray(triangles, dtype=np.int64)]  # (M, 3, 3)
+        samples = [np.asarray(vertices, dtype=np.float64)]
+        for a, b, c in corners:
+            area = 0.5 * float(np.linalg.norm(np.cross(b - a, c - a)))
+            k = max(1, int(np.ceil(np.sqrt(area) / spacing_m)))
+            i, j = np.meshgrid(np.arange(k + 1), np.arange(k + 1), indexing="ij")
+            keep = (i + j) <= k
+            u, v = i[keep] / k, j[keep] / k
+            samples.append(a + u[:, None] * (b - a) + v[:, None] * (c - a))
+        local = np.concatenate(samples)
+        pose = self.pose(body_id)
+        world: FloatArray = local @ pose[:3, :3].T + pose[:3, 3]
+        return world
+
     def in_bin(self, body_id: int) -> bool:
         """Whether the object's centre of mass lies inside the workspace's container (``BinGeometry.contains``); False without one (the table world)."""
         container = self.backend.workspace.container

@@ -1,4 +1,4 @@
-"""Paper A's sections of ``report.html``: perception frames with their plans, held-object views, failed plans.
+"""Paper A's sections of ``report.html``: perception frames with their plans, held-object views.
 
 Registered through the ``clutterbt.report`` entry point ``find_in_bin`` (pyproject.toml); the
 executive's report calls :func:`contribute` with the run folder read
@@ -10,7 +10,8 @@ events this package's nodes emit:
   (id, colour, top-3 identities);
 - ``suction_plan`` (``PlanSuction``): ``object``, ``surface``, ``yaw_deg``, ``contact`` (world, m);
 - ``sweep_plan`` (``PlanSweep``): ``candidate``, ``criterion``, ``score_cm3``, ``path`` (world, m);
-- ``plan_failed`` (the planners): ``reason``, ``attempts``;
+- ``plan_failed`` (the planners): ``reason``, ``attempts``, listed under the frame they were planned from
+  (the "Failed plans" section itself is :mod:`clutterbt.skills.core.report`'s);
 - ``verification_view`` (``VerifyHeld``): the view's image, ``colour``, ``surfaces``, ``probabilities``.
 
 A plan is drawn on the most recent frame before it (the one it was planned from), projected with
@@ -28,7 +29,7 @@ from importlib import resources
 from typing import Any
 
 from clutterbt.executive.report import Circle, Label, Overlay, PinholeCamera, Polyline, ReportPage, RunModel, figure
-from clutterbt.executive.report.markup import MAX_LISTED, esc, fmt, overlay_toggle, seconds, tick_link
+from clutterbt.executive.report.markup import esc, fmt, overlay_toggle, seconds, tick_link
 from clutterbt.executive.report.values import as_dict, as_int, as_list, as_num
 
 __all__ = ["SUCTION_COLOUR", "SWEEP_COLOUR", "Frame", "contribute", "frames_of", "suction_overlay", "sweep_overlay"]
@@ -213,36 +214,18 @@ def _views_section(run: RunModel, page: ReportPage) -> None:
     page.section("Held-object views", "".join(cards), anchor="verification", order=510)
 
 
-def _failed_section(run: RunModel, page: ReportPage) -> None:
-    failed = run.events_of("plan_failed")
-    if not failed:
-        return
-    rows = []
-    for event in failed[:MAX_LISTED]:
-        listed = "".join(f"<li>{esc(fmt(a))}</li>" for a in as_list(event.get("attempts")))
-        rows.append(
-            f"<tr><td>{tick_link(event.get('tick'), str(event.get('tick')))}</td><td>{seconds(event.get('t'))}</td>"
-            f"<td>{esc(event.get('node', ''))}</td><td>{esc(event.get('reason', ''))}{f'<ol>{listed}</ol>' if listed else ''}</td></tr>"
-        )
-    more = f'<p class="muted">{len(failed) - MAX_LISTED} more not listed</p>' if len(failed) > MAX_LISTED else ""
-    body = f'<table class="list"><tr><th>tick</th><th>t</th><th>node</th><th>reason and attempts</th></tr>{"".join(rows)}</table>{more}'
-    page.section("Failed plans", body, anchor="failed-plans", order=810)
-
-
 def contribute(run: RunModel, page: ReportPage) -> None:
     """The ``clutterbt.report`` entry point: paper A's sections, tiles and stylesheet (``report.css`` beside this module).
 
     A run without any of this package's events (another tree) gets nothing.
     """
     kinds = [e["event"] for e in run.events]
-    counts = {kind: kinds.count(kind) for kind in ("perception", "sweep_plan", "suction_plan", "plan_failed", "verification_view")}
+    counts = {kind: kinds.count(kind) for kind in ("perception", "sweep_plan", "suction_plan", "verification_view")}
     if not any(counts.values()):
         return
     page.style(resources.files(__package__).joinpath("report.css").read_text(encoding="utf-8"))
     _frames_section(run, page)
     _views_section(run, page)
-    _failed_section(run, page)
     page.tile("perceptions", counts["perception"])
     page.tile("sweep plans", counts["sweep_plan"])
     page.tile("suction plans (lifts)", counts["suction_plan"])
-    page.tile("failed plans", counts["plan_failed"])

@@ -43,7 +43,7 @@ Frames: world (z up), metres.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -61,7 +61,7 @@ from clutterbt.skills.core.planning.kinematics import arm_chain
 from clutterbt.skills.core.planning.scene import PlanningScene
 from numpy.typing import NDArray
 
-__all__ = ["POLICIES", "InterferenceReport", "ObstacleVerdict", "Policy", "find_interfering"]
+__all__ = ["POLICIES", "InterferenceReport", "ObstacleVerdict", "Policy", "find_interfering", "movable_obstacles"]
 
 FloatArray = NDArray[np.float64]
 
@@ -129,22 +129,32 @@ class InterferenceReport:
                 return v
         raise KeyError(f"object {object_id} is not an obstacle of target {self.target}'s check")
 
-    def must_move(self, policy: Policy = "fewest") -> tuple[int, ...]:
+    def must_move(self, policy: Policy = "fewest", movable: Collection[int] | None = None) -> tuple[int, ...]:
         """The obstacles to move so that the target can be grasped, in the order to move them (module docstring).
 
         Empty when the target is graspable already, and when no candidate is feasible (moving
-        obstacles cannot help: see :attr:`checks` for why).
+        obstacles cannot help: see :attr:`checks` for why). ``movable``: the obstacles the robot can
+        move (:func:`movable_obstacles`); only candidates whose blockers are all movable count, so a
+        block that cannot be grasped is worked around rather than tried again and again (None:
+        every obstacle is movable).
         """
         if policy not in POLICIES:
             raise ValueError(f"unknown policy {policy!r}; expected one of {', '.join(POLICIES)}")
-        if self.graspable or not self.feasible:
+        allowed = None if movable is None else set(movable)
+        feasible = tuple(c for c in self.feasible if allowed is None or c.blocking_ids <= allowed)
+        if self.graspable or not feasible:
             return ()
         if policy == "all":
-            return self.interfering
+            return tuple(i for i in self.interfering if allowed is None or i in allowed)
         if policy == "best":
-            return self._ordered(self.feasible[0].blocking_ids)
-        fewest = min(self.feasible, key=lambda c: len(c.blocking_ids))  # min keeps the first (best-ranked) of equals
+            return self._ordered(feasible[0].blocking_ids)
+        fewest = min(feasible, key=lambda c: len(c.blocking_ids))  # min keeps the first (best-ranked) of equals
         return self._ordered(fewest.blocking_ids)
+
+    @property
+    def blockers(self) -> frozenset[int]:
+        """Every obstacle that blocks some feasible candidate (what might have to be moved)."""
+        return frozenset().union(*(c.blocking_ids for c in self.feasible)) if self.feasible else frozenset()
 
     def _ordered(self, ids: Iterable[int]) -> tuple[int, ...]:
         wanted = set(ids)
@@ -231,3 +241,39 @@ def find_interfering(
     free = next((c for c in checks if c.free), None)
     verdicts = _verdicts(estimate, obj.id, checks, model.base_pose[:2, 3])
     return InterferenceReport(obj.id, free is not None, free.candidate.label if free else "", verdicts, checks, candidates.rejected)
+
+
+def movable_obstacles(
+    scene: PlanningScene,
+    estimate: TableEstimate,
+    ids: Iterable[int],
+    q_start: FloatArray,
+    *,
+    arm: str,
+    hand_open: Mapping[str, float] | None = None,
+    params: GraspMotionParams = DEFAULT_PARAMS,
+) -> frozenset[int]:
+    """Which of the obstacles ``ids`` the robot can pick up now: one of its grasp candidates is feasible and blocked by nothing.
+
+    The same check as the target's (:func:`.motions.check_candidate` on the obstacle's own
+    candidates, every other object, the target included, an obstacle), stopping at the first free
+    candidate. An obstacle no grasp reaches (too wide for the fingers, out of reach, wedged in) is
+    not movable, and :meth:`InterferenceReport.must_move` then looks for a set without it.
+    """
+    model = scene.model
+    chain = arm_chain(model, arm)
+    q0 = np.asarray(q_start, dtype=np.float64).reshape(chain.dof)
+    movable: set[int] = set()
+    for object_id in ids:
+        obj = next((o for o in estimate.objects if o.id == object_id), None)
+        if obj is None:
+            continue
+        candidates = candidates_for(scene, estimate, obj, chain, q0, params)
+        if hand_open:
+            scene.set_joint_positions(hand_open)
+        load_objects(scene, estimate, leave_out=(obj.id,))
+        for candidate in candidates.candidates[: params.max_candidates]:
+            if check_candidate(scene, arm, candidate, q0, chain=chain, params=params).free:
+                movable.add(object_id)
+                break
+    return frozenset(movable)

@@ -183,7 +183,7 @@ class FindInterfering(_GraspPlanner):
     }
 
     def update(self) -> Status:
-        from clutterbt.skills.clear_then_grasp.grasp.interference import POLICIES, find_interfering  # noqa: PLC0415 - loaded when used
+        from clutterbt.skills.clear_then_grasp.grasp.interference import POLICIES, find_interfering, movable_obstacles  # noqa: PLC0415 - loaded when used
 
         arm = str(self.get_input("arm"))
         if problem := self.check_arm(arm):
@@ -198,8 +198,19 @@ class FindInterfering(_GraspPlanner):
             return self.fail("no target in the estimate: nothing to check the obstacles against")
         if rule == "paper":
             return self._paper(estimate)
-        report = find_interfering(self.planning_scene(), estimate, self.arm_q(arm), arm=arm, hand_open=self.hand_open(), params=self.params())
-        ids = list(report.must_move(select))  # narrowed to a Policy by the check above
+        scene, q0 = self.planning_scene(), self.arm_q(arm)
+        report = find_interfering(scene, estimate, q0, arm=arm, hand_open=self.hand_open(), params=self.params())
+        movable = (
+            movable_obstacles(scene, estimate, report.blockers, q0, arm=arm, hand_open=self.hand_open(), params=self.params())
+            if not report.graspable
+            else None
+        )
+        ids = list(report.must_move(select, movable))  # narrowed to a Policy by the check above
+        if not report.graspable and not ids:
+            stuck = sorted(report.blockers - (movable or frozenset()))
+            why = f"the obstacles {stuck} that block it cannot be picked up" if stuck else "no candidate grasp of the target is feasible"
+            self.emit("interference", target=report.target, graspable=False, move=[], verdicts={str(v.object_id): v.reason for v in report.verdicts})
+            return self.fail(f"the target's grasp is blocked and moving obstacles cannot free it: {why}")
         reasons = [report.verdict(i).reason for i in ids]
         self.set_output("interfering", ids)
         self.set_output("reasons", reasons)

@@ -163,13 +163,16 @@ def test_held_object_views_are_shown_with_what_each_saw(fake_run: Path) -> None:
     assert 'src="data:image/png;base64,' in views
 
 
-def test_failed_plans_are_listed_with_their_attempts_and_counted(fake_run: Path) -> None:
-    text = render_report(fake_run, ONLY_PAPER_A)
+def test_failed_plans_are_listed_with_their_attempts_by_the_shared_section_and_paper_a_counts_its_plans(fake_run: Path) -> None:
+    from clutterbt.skills.core import report as core_report
+
+    text = render_report(fake_run, {**ONLY_PAPER_A, "core": core_report.contribute})
     failed = section(text, "failed-plans")
     assert "no collision-free sweep" in failed
     assert "x=0.4 +y" in failed
     for label, count in (("perceptions", 1), ("sweep plans", 1), ("suction plans (lifts)", 2), ("failed plans", 1)):
         assert f'<div class="tile"><b>{count}</b><span>{label}</span></div>' in text
+    assert 'id="failed-plans"' not in render_report(fake_run, ONLY_PAPER_A)
 
 
 def test_images_outside_the_run_folder_are_not_embedded(tmp_path: Path) -> None:
