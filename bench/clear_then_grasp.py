@@ -12,8 +12,10 @@ ends or ``--max-sim-s`` pass, then scored:
 - **relocations**: ``PlanRelocation`` decisions the tree carried out (one per obstacle moved);
 - **the oracle's minimum**: the fewest obstacles whose removal frees a grasp of the target, by the
   same planning-scene check the tree uses (:func:`~clutterbt.skills.clear_then_grasp.grasp.interference.find_interfering`,
-  ``must_move("fewest")``) run on the *true* geometry (every object's mesh sampled at its true
-  pose: :func:`ground_truth`) at the start: a lower bound of what any policy must move;
+  ``must_move("fewest", movable)``, counting only obstacles some grasp can pick up) run on the
+  *true* geometry (every object's mesh sampled at its true pose: :func:`ground_truth`) at the
+  start: a lower bound of what any policy must move. A scene is **solvable** when the target is
+  graspable or such a set exists; completion is reported over all scenes and over the solvable ones;
 - **unnecessary relocations**: an obstacle moved that, by the oracle at the moment it was chosen,
   did not interfere (``must_move("all")`` on the true geometry then);
 - **new interferences**: a moved obstacle that, by the oracle when the target's own grasp is
@@ -137,9 +139,28 @@ def ground_truth(oracle: SimOracle, backend: SimBackend, target_body: int) -> tu
     return estimate, bodies
 
 
-def oracle_report(backend: SimBackend, estimate: TableEstimate) -> InterferenceReport:
+@dataclass(frozen=True)
+class OracleView:
+    """The oracle's verdict on the true table: the check itself, which of its blockers can be picked up, and what must move.
+
+    Attributes:
+        report: the planning-scene interference check on the true geometry.
+        movable: the blockers some grasp can pick up as things stand.
+        minimum: the fewest movable obstacles whose removal frees a grasp (0 when it is free already).
+        interfering: every interfering obstacle (``must_move("all")``), movable or not.
+        solvable: the target can be grasped now, or after moving ``minimum`` movable obstacles.
+    """
+
+    report: InterferenceReport
+    movable: frozenset[int]
+    minimum: int
+    interfering: tuple[int, ...]
+    solvable: bool
+
+
+def oracle_view(backend: SimBackend, estimate: TableEstimate) -> OracleView:
     """The planning-scene interference check on the true geometry, the arm at its measured joints (a scene of its own)."""
-    from clutterbt.skills.clear_then_grasp.grasp.interference import find_interfering  # noqa: PLC0415
+    from clutterbt.skills.clear_then_grasp.grasp.interference import find_interfering, movable_obstacles  # noqa: PLC0415
     from clutterbt.skills.clear_then_grasp.grasp.motions import hand_open_positions  # noqa: PLC0415
     from clutterbt.skills.core.planning.scene import PlanningScene  # noqa: PLC0415
 
@@ -148,10 +169,14 @@ def oracle_report(backend: SimBackend, estimate: TableEstimate) -> InterferenceR
     joints: dict[str, float] = {}
     for a in backend.arms.values():
         joints.update(a.state().as_dict())
+    q0 = np.asarray(backend.arms[arm].state().positions)
     with PlanningScene.create(model, backend.workspace) as scene:
         scene.set_joint_positions(joints)
         hand = hand_open_positions(model.home, {j for g in model.arms.values() for j in g.joints})
-        return find_interfering(scene, estimate, np.asarray(backend.arms[arm].state().positions), arm=arm, hand_open=hand)
+        report = find_interfering(scene, estimate, q0, arm=arm, hand_open=hand)
+        movable = movable_obstacles(scene, estimate, report.blockers, q0, arm=arm, hand_open=hand) if not report.graspable else frozenset()
+    move = report.must_move("fewest", movable)
+    return OracleView(report, movable, len(move), report.must_move("all"), report.graspable or bool(move))
 
 
 def _positions(oracle: SimOracle) -> dict[int, np.ndarray]:
@@ -174,7 +199,7 @@ class _Watch:
 
     def interfering_now(self) -> set[int]:
         estimate, bodies = ground_truth(self.oracle, self.backend, self.target_body)
-        return {bodies[i] for i in oracle_report(self.backend, estimate).must_move("all")}
+        return {bodies[i] for i in oracle_view(self.backend, estimate).interfering}
 
     def nearest_body(self, xy: Sequence[float]) -> int:
         positions = _positions(self.oracle)
@@ -227,8 +252,11 @@ class EpisodeRecord:
         outcome: ``completed`` (the target lifted and held at the end) or ``failed``.
         reason: how the run ended (the runner's outcome and reason).
         relocations: obstacles the tree moved.
-        oracle_minimum: the fewest obstacles to move, by the oracle at the start.
+        oracle_minimum: the fewest obstacles to move, by the oracle at the start (movable ones only).
         oracle_interfering: obstacles interfering at the start, by the oracle.
+        solvable: whether the oracle finds the target graspable at the start, or a set of
+            obstacles it can pick up whose removal frees it (else no policy can complete the scene
+            with this robot: its blockers are out of the gripper's reach or wedged in).
         unnecessary: relocations of obstacles that did not interfere when chosen.
         new_interferences: moved obstacles that interfere when the target's grasp is planned.
         disturbed: objects neither moved nor the target that moved more than :data:`DISTURBED_M`.
@@ -246,6 +274,7 @@ class EpisodeRecord:
     relocations: int
     oracle_minimum: int
     oracle_interfering: int
+    solvable: bool
     unnecessary: int
     new_interferences: int
     disturbed: int
@@ -297,8 +326,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord:
         with SimOracle(backend) as oracle:
             target_body = int(backend.scene.target)
             estimate, bodies = ground_truth(oracle, backend, target_body)
-            report = oracle_report(backend, estimate)
-            minimum, interfering = len(report.must_move("fewest")), len(report.must_move("all"))
+            view = oracle_view(backend, estimate)
             start = _positions(oracle)
             params: dict[str, Any] = {"target": spec.target}
             if task.policy == "no_relocation":
@@ -334,8 +362,9 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord:
                 outcome="completed" if completed else "failed",
                 reason=f"{result.outcome}: {result.reason}",
                 relocations=len(watch.moved),
-                oracle_minimum=minimum,
-                oracle_interfering=interfering,
+                oracle_minimum=view.minimum,
+                oracle_interfering=len(view.interfering),
+                solvable=view.solvable,
                 unnecessary=watch.unnecessary,
                 new_interferences=watch.new_interferences,
                 disturbed=disturbed,
@@ -355,6 +384,9 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     n = len(records)
     done = sum(r.completed for r in records)
     low, high = wilson_interval(done, n) if n else (0.0, 0.0)
+    solvable = [r for r in records if r.solvable]
+    done_solvable = sum(r.completed for r in solvable)
+    low_s, high_s = wilson_interval(done_solvable, len(solvable)) if solvable else (0.0, 0.0)
     realtime = [r.sim_s / r.wall_s for r in records if r.wall_s > 0]
     total_wall = sum(r.wall_s for r in records)
     stages = {
@@ -370,6 +402,9 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
         "episodes_run": n,
         "completion_rate": round(done / n, 4) if n else None,
         "completion_ci95": [round(low, 4), round(high, 4)],
+        "solvable_scenes": len(solvable),
+        "completion_rate_solvable": round(done_solvable / len(solvable), 4) if solvable else None,
+        "completion_solvable_ci95": [round(low_s, 4), round(high_s, 4)],
         "mean_relocations": round(sum(r.relocations for r in records) / n, 4) if n else None,
         "oracle_mean_minimum": round(sum(r.oracle_minimum for r in records) / n, 4) if n else None,
         "unnecessary_relocations": sum(r.unnecessary for r in records),
@@ -387,8 +422,12 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
 def goal_notes(name: str, figures: Mapping[str, Any]) -> list[str]:
     """One line per goal of the issue, met or not, for a policy's figures."""
     notes = []
-    rate = figures["completion_rate"]
+    rate, solvable = figures["completion_rate"], figures["completion_rate_solvable"]
     notes.append(f"goal {name}: {GOALS['completion']}: {rate} -> {'met' if rate is not None and rate >= 0.97 else 'not met'}")
+    notes.append(
+        f"goal {name}: {GOALS['completion']} on the {figures['solvable_scenes']} scenes the oracle can solve: {solvable} -> "
+        + ("met" if solvable is not None and solvable >= 0.97 else "not met")
+    )
     if name != "no_relocation":
         notes.append(
             f"goal {name}: {GOALS['unnecessary']}: {figures['unnecessary_relocations']} -> {'met' if figures['unnecessary_relocations'] == 0 else 'not met'}"
@@ -495,6 +534,7 @@ class ClearThenGraspBench:
                 policy,
                 str(f["episodes_run"]),
                 f"{f['completion_rate']:.2f} [{low:.2f}, {high:.2f}]",
+                f"{f['solvable_scenes']}: {f['completion_rate_solvable']:.2f}" if f["completion_rate_solvable"] is not None else "0: -",
                 f"{f['mean_relocations']:.2f} ({f['oracle_mean_minimum']:.2f})",
                 str(f["unnecessary_relocations"]),
                 str(f["new_interferences"]),

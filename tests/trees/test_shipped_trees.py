@@ -27,3 +27,18 @@ def test_the_simple_baseline_never_sweeps() -> None:
     text = (Path(__file__).parents[2] / "trees" / "find_in_bin_simple.yaml").read_text()
     assert "PlanSweep" not in text
     assert "file: sweep" not in text
+
+
+def test_clear_then_grasp_takes_only_the_detectors_classes_and_known_policies_at_load() -> None:
+    from clutterbt.executive.errors import TreeError
+    from clutterbt.skills.clear_then_grasp.types import CLASSES
+
+    for target in CLASSES:
+        assert load_tree("clear_then_grasp", params={"target": target}).resolved.params["target"] == target
+    with pytest.raises(TreeError) as raised:
+        load_tree("clear_then_grasp", params={"target": "pear"})
+    (diagnostic,) = raised.value.diagnostics
+    assert str(diagnostic.location).startswith("clear_then_grasp.yaml:") or "clear_then_grasp.yaml:" in str(diagnostic.location)
+    assert "port 'target' of PerceiveTable (from $target) must be one of 'apple', 'banana', 'cup', 'bottle', got str 'pear'" in diagnostic.message
+    with pytest.raises(TreeError, match="must be one of 'apf', 'random', 'nearest', got str 'middle'"):
+        load_tree("clear_then_grasp", params={"placement": "middle"})

@@ -122,10 +122,13 @@ def test_the_find_interfering_node_writes_the_ids_to_move_with_their_reasons() -
         assert [r.startswith("interferes: ") for r in result.outputs["reasons"]] == [True, True]
         assert result.feedback == "move 2, 1 (all)"
         assert isinstance(result.outputs["report"], InterferenceReport)
-        for inputs, message in (
-            ({"rule": "paper"}, "unknown rule 'paper': expected one of planning"),
-            ({"select": "some"}, "unknown select 'some': expected one of fewest, best, all"),
-        ):
-            failed = tick_node("FindInterfering", {"estimate": estimate, "arm": ARM, **inputs}, backend=backend)
-            assert failed.status is Status.FAILURE
-            assert failed.feedback == message
+        paper = tick_node("FindInterfering", {"estimate": estimate, "arm": ARM, "rule": "paper"}, backend=backend)
+        assert paper.status is Status.SUCCESS, paper.feedback
+        assert sorted(paper.outputs["interfering"]) == [1, 2]  # close and higher: both cups, by the paper's rule too
+        assert all(r.endswith("cm higher") for r in paper.outputs["reasons"])
+        assert paper.feedback.endswith("(paper's rule)")
+        failed = tick_node("FindInterfering", {"estimate": estimate, "arm": ARM, "select": "some"}, backend=backend)
+        assert failed.status is Status.FAILURE
+        assert failed.feedback == "unknown select 'some': expected one of fewest, best, all"
+        with pytest.raises(TypeError, match="one_of\\('planning', 'paper'\\)"):  # a tree file says so at load (tests/trees)
+            tick_node("FindInterfering", {"estimate": estimate, "arm": ARM, "rule": "guess"}, backend=backend)

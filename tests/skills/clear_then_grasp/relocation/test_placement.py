@@ -11,6 +11,7 @@ from clutterbt.skills.clear_then_grasp.relocation.placement import (
     footprint_radius,
     free_cells,
     moved,
+    ranked_spots,
     relocate,
 )
 
@@ -94,3 +95,25 @@ def test_a_moved_object_is_translated_whole() -> None:
     assert there.height == cup.height
     assert there.id == cup.id
     assert cup.position == pytest.approx([0.5, 0.1]), "the original is untouched"
+
+
+@pytest.mark.parametrize("policy", ["apf", "nearest", "random"])
+def test_ranked_spots_begin_with_the_policys_choice_and_list_free_cells_only(policy: str) -> None:
+    grid = PlacementGrid.square((0.45, 0.0), 0.6, 0.02)
+    target, obstacle = standing(0, (0.45, 0.0), APPLE_R, APPLE_H), standing(1, (0.45 + APPLE_R + CUP_R + 0.01, 0.0), CUP_R, CUP_H)
+    other = standing(2, (0.55, 0.20), BOTTLE_R, BOTTLE_H)
+    relocation = relocate(policy, grid, obstacle, [target, obstacle, other], target=0, seed=7)  # type: ignore[arg-type]
+    ranked = ranked_spots(relocation, 25, seed=7)
+    assert len(ranked) == 25
+    assert all(relocation.free[s.cell] for s in ranked)
+    assert len({s.cell for s in ranked}) == 25
+    if policy != "random":
+        assert relocation.spot is not None
+        assert ranked[0].cell == relocation.spot.cell
+    if policy == "apf":
+        totals = [s.total for s in ranked]
+        assert totals == sorted(totals)
+    if policy == "nearest":
+        distances = [s.distance_m for s in ranked]
+        assert distances == sorted(distances)
+    assert ranked_spots(relocation, 0) == []
