@@ -104,9 +104,11 @@ def test_a_table_frame_shows_its_detections_objects_and_the_decisions_made_from_
     assert frames.count('src="data:image/png;base64,') == 2  # the frame and the field's map
     assert "apple 0.97 [400, 250, 450, 300]" in frames
     assert '<tr class="tgt"><td>0</td><td>apple 0.97</td>' in frames
-    assert '<tr class="mv"><td>1</td><td>cup 0.91</td>' in frames and "to move (1)" in frames
+    assert '<tr class="mv"><td>1</td><td>cup 0.91</td>' in frames
+    assert "to move (1)" in frames
     assert "undetected" in frames
-    assert "move 1" in frames and "removing it alone frees top-down yaw 90" in frames
+    assert "move 1" in frames
+    assert "removing it alone frees top-down yaw 90" in frames
     assert "grasp of object 1: top-down yaw 0, 80 mm wide" in frames
     assert "relocation of object 1 by apf from (0.540, 0.000) to (0.400, 0.250)" in frames
     assert "2 better cells did not plan" in frames
