@@ -30,7 +30,7 @@ from py_trees.common import Status
 from py_trees.ports import PortInformation
 
 if TYPE_CHECKING:
-    from clutterbt.skills.clear_then_grasp.grasp.motions import GraspMotionParams
+    from clutterbt.skills.clear_then_grasp.grasp.motions import GraspMotionParams, GraspPlan
 
 __all__ = ["RULES", "FindInterfering", "PlanGrasp", "PlanPlace"]
 
@@ -52,6 +52,13 @@ class _GraspPlanner(PlannerNode):
         from clutterbt.skills.clear_then_grasp.grasp.motions import GraspMotionParams  # noqa: PLC0415
 
         return GraspMotionParams(seed=int(self.get_input("seed")))
+
+    def held_grasp(self) -> GraspPlan | str:
+        """The ``grasp`` input (PlanGrasp's plan of the held object), or why it is not one."""
+        from clutterbt.skills.clear_then_grasp.grasp.motions import GraspPlan  # noqa: PLC0415 - loaded when used
+
+        grasp: Any = self.get_input("grasp")
+        return grasp if isinstance(grasp, GraspPlan) else f"grasp must be PlanGrasp's grasp (a GraspPlan), got {type(grasp).__name__}"
 
     def failed_plan(self, failure: PlanFailure) -> Status:
         self.emit("plan_failed", reason=failure.reason, attempts=list(failure.attempts))
@@ -129,14 +136,14 @@ class PlanPlace(_GraspPlanner):
     }
 
     def update(self) -> Status:
-        from clutterbt.skills.clear_then_grasp.grasp.motions import GraspPlan, plan_place  # noqa: PLC0415 - loaded when used
+        from clutterbt.skills.clear_then_grasp.grasp.motions import plan_place  # noqa: PLC0415 - loaded when used
 
         arm = str(self.get_input("arm"))
         if problem := self.check_arm(arm):
             return self.fail(problem)
-        grasp: Any = self.get_input("grasp")
-        if not isinstance(grasp, GraspPlan):
-            return self.fail(f"grasp must be PlanGrasp's grasp (a GraspPlan), got {type(grasp).__name__}")
+        grasp = self.held_grasp()
+        if isinstance(grasp, str):
+            return self.fail(grasp)
         spot = _xy(self.get_input("spot"))
         if spot is None:
             return self.fail(f"spot must be (x, y) in metres, got {self.get_input('spot')!r}")

@@ -12,7 +12,7 @@ left out before any planning, as a cheap first veto.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from clutterbt.backends.types import JointTrajectory
@@ -63,16 +63,16 @@ class PlanRelocation(_GraspPlanner):
     }
 
     def update(self) -> Status:
-        from clutterbt.skills.clear_then_grasp.grasp.motions import GraspPlan, plan_place  # noqa: PLC0415 - planning loads pybullet/ompl when used
+        from clutterbt.skills.clear_then_grasp.grasp.motions import plan_place  # noqa: PLC0415 - planning loads pybullet/ompl when used
         from clutterbt.skills.clear_then_grasp.relocation.apf import PlacementGrid  # noqa: PLC0415
         from clutterbt.skills.clear_then_grasp.relocation.placement import ranked_spots, relocate  # noqa: PLC0415
 
         arm = str(self.get_input("arm"))
         if problem := self.check_arm(arm):
             return self.fail(problem)
-        grasp: Any = self.get_input("grasp")
-        if not isinstance(grasp, GraspPlan):
-            return self.fail(f"grasp must be PlanGrasp's grasp (a GraspPlan), got {type(grasp).__name__}")
+        grasp = self.held_grasp()
+        if isinstance(grasp, str):
+            return self.fail(grasp)
         estimate: TableEstimate = self.get_input("estimate")
         held = next((o for o in estimate.objects if o.id == grasp.object_id), None)
         if held is None:
