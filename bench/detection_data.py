@@ -548,7 +548,7 @@ def _render_chunk(split: Split, seed: int, scenes: list[int], folder: str) -> in
 
 
 def ensure_cached(
-    cache: Path, split: Split, seed: int, count: int, *, workers: int = 1, advance: Callable[[int], None] | None = None, chunk: int = 12
+    cache: Path, split: Split, seed: int, count: int, *, workers: int = 1, advance: Callable[[int], None] | None = None, chunk: int = 30
 ) -> Path:
     """Make sure images ``0..count-1`` of ``split`` are in ``cache`` (render the missing scenes); their folder.
 

@@ -1,11 +1,14 @@
 """The SSD network: a small backbone, multiscale feature maps and 3x3 convolution predictors.
 
-Liu et al.'s SSD (paper B, Sec. II-A, Fig. 1) on a backbone small enough to train on a CPU:
-a 4x4 convolution of stride 4 (a "patchify" stem: no layer runs at half resolution, where a
-3x3 stride-2 stem spent 40 % of a training step), then depthwise-separable blocks (a 3x3
-depthwise convolution and a 1x1 pointwise one, each followed by batch normalisation and ReLU;
-MobileNet's block), the first of each stage of stride 2. Four stages end in the feature maps of
-strides 8, 16, 32 and 64; on each, two 3x3 convolutions (paper B's
+Liu et al.'s SSD (paper B, Sec. II-A, Fig. 1) on a backbone small enough to train on a CPU, in
+place of the paper's VGG-16: a 4x4 convolution of stride 4 (a "patchify" stem: no layer runs at
+half resolution, where a 3x3 stride-2 stem spent 40 % of a training step), then four stages of
+3x3 convolutions with batch normalisation and ReLU (``block="dense"``, the default), the first of
+each of stride 2, ending in the feature maps of strides 8, 16, 32 and 64. ``block="separable"``
+uses MobileNet's depthwise-separable blocks instead (a 3x3 depthwise and a 1x1 pointwise
+convolution); on this CPU they ran 4-7 GMAC/s against 19-23 for plain 3x3 convolutions in
+training, so the plain network has 3x the parameters for ~1.5x the time per step and fit the
+training images much better. On each feature map, two 3x3 convolutions (paper B's
 "3x3xp convolution kernel") predict, for each of the map's ``K`` default boxes per cell, the
 ``C + 1`` class scores (index 0 background, then :data:`~clutterbt.skills.clear_then_grasp.types.CLASSES`)
 and the 4 offsets (:func:`~.boxes.encode`): ``(C + 5) K`` outputs per cell.
@@ -20,7 +23,7 @@ input is :attr:`SSDConfig.input_size`.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import torch
 import torch.nn.functional as F  # noqa: N812 - torch's own convention
@@ -57,17 +60,23 @@ class SSDConfig:
     Attributes:
         input_size: ``(width, height)`` of the detector's input, pixels (the 960 x 540 frame scaled by 8/15).
         widths: channels at strides 4 (the stem's), 8, 16 and 32 (the stride-64 stage has ``widths[-1]``).
-        depths: depthwise-separable blocks of stride 1 after the stem (stride 4) and after each
-            stage's downsampling block (strides 8, 16, 32).
+        depths: blocks of stride 1 after the stem (stride 4) and after each stage's downsampling
+            block (strides 8, 16, 32).
         specs: the default boxes of the four feature maps (strides 8, 16, 32, 64).
         num_classes: object classes, background excluded.
+        block: ``dense`` (3x3 convolution, BN, ReLU) or ``separable`` (MobileNet's block).
     """
 
     input_size: tuple[int, int] = (512, 288)
-    widths: tuple[int, int, int, int] = (24, 48, 96, 128)
-    depths: tuple[int, int, int, int] = (0, 1, 2, 1)
+    widths: tuple[int, int, int, int] = (32, 64, 96, 128)
+    depths: tuple[int, int, int, int] = (0, 1, 1, 1)
     specs: tuple[FeatureMapSpec, ...] = field(default=DEFAULT_SPECS)
     num_classes: int = len(CLASSES)
+    block: Literal["dense", "separable"] = "dense"
+
+    def __post_init__(self) -> None:
+        if self.block not in ("dense", "separable"):
+            raise ValueError(f"block must be 'dense' or 'separable', got {self.block!r}")
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-able form (what a weights file stores)."""
@@ -83,6 +92,7 @@ class SSDConfig:
             depths=tuple(int(d) for d in data["depths"]),  # type: ignore[arg-type]
             specs=specs,
             num_classes=int(data["num_classes"]),
+            block=data["block"],
         )
 
 
@@ -106,8 +116,14 @@ def _separable(cin: int, cout: int, stride: int) -> nn.Sequential:
     )
 
 
-def _stage(cin: int, cout: int, depth: int) -> nn.Sequential:
-    return nn.Sequential(_separable(cin, cout, 2), *(_separable(cout, cout, 1) for _ in range(depth)))
+def _dense(cin: int, cout: int, stride: int) -> nn.Sequential:
+    """A 3x3 convolution (stride ``stride``) with BN and ReLU."""
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, 1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+
+def _stage(cin: int, cout: int, depth: int, block: str) -> nn.Sequential:
+    make = _dense if block == "dense" else _separable
+    return nn.Sequential(make(cin, cout, 2), *(make(cout, cout, 1) for _ in range(depth)))
 
 
 class SSD(nn.Module):
@@ -123,9 +139,15 @@ class SSD(nn.Module):
         if len(c.specs) != 4 or [s.stride for s in c.specs] != [8, 16, 32, 64]:
             raise ValueError("the network has four feature maps, of strides 8, 16, 32 and 64")
         w = c.widths
-        self.stem = nn.Sequential(_patchify(3, w[0]), *(_separable(w[0], w[0], 1) for _ in range(c.depths[0])))  # stride 4
+        make = _dense if c.block == "dense" else _separable
+        self.stem = nn.Sequential(_patchify(3, w[0]), *(make(w[0], w[0], 1) for _ in range(c.depths[0])))  # stride 4
         self.stages = nn.ModuleList(
-            [_stage(w[0], w[1], c.depths[1]), _stage(w[1], w[2], c.depths[2]), _stage(w[2], w[3], c.depths[3]), _stage(w[3], w[3], 0)]
+            [
+                _stage(w[0], w[1], c.depths[1], c.block),
+                _stage(w[1], w[2], c.depths[2], c.block),
+                _stage(w[2], w[3], c.depths[3], c.block),
+                _stage(w[3], w[3], 0, c.block),
+            ]
         )  # strides 8, 16, 32, 64
         channels = (w[1], w[2], w[3], w[3])
         k = boxes_per_cell(c.specs)
@@ -137,13 +159,13 @@ class SSD(nn.Module):
         """``x`` float32 (B, 3, H, W) -> offsets float32 (B, P, 4), class logits float32 (B, P, C + 1)."""
         pad_w, pad_h = -x.shape[3] % STEM, -x.shape[2] % STEM
         f = self.stem(F.pad(x, (0, pad_w, 0, pad_h)) if pad_w or pad_h else x)
-        locs: list[Tensor] = []
-        confs: list[Tensor] = []
-        for stage, loc_head, conf_head in zip(self.stages, self.loc_heads, self.conf_heads, strict=True):
+        maps: list[Tensor] = []
+        for stage in self.stages:
             f = stage(f)
-            b = f.shape[0]
-            locs.append(loc_head(f).permute(0, 2, 3, 1).reshape(b, -1, 4))
-            confs.append(conf_head(f).permute(0, 2, 3, 1).reshape(b, -1, self.classes))
+            maps.append(f)
+        b = x.shape[0]
+        locs = [head(m).permute(0, 2, 3, 1).reshape(b, -1, 4) for head, m in zip(self.loc_heads, maps, strict=True)]
+        confs = [head(m).permute(0, 2, 3, 1).reshape(b, -1, self.classes) for head, m in zip(self.conf_heads, maps, strict=True)]
         return torch.cat(locs, dim=1), torch.cat(confs, dim=1)
 
     def priors(self, image_size: tuple[int, int]) -> Tensor:

@@ -76,10 +76,10 @@ def test_a_few_steps_lower_the_loss() -> None:
     torch.set_num_threads(1)
     config = SSDConfig(widths=(8, 16, 16, 16), depths=(0, 0, 0, 0))
     model = build_model(config, 0)
-    priors = model.priors((160, 96))
-    batch = make_batch([square_sample(), square_sample((90, 20, 130, 50))], priors)
+    priors = model.priors((128, 64))
+    batch = make_batch([square_sample((20, 10, 50, 40), (128, 64)), square_sample((70, 20, 110, 50), (128, 64))], priors)
     optimizer = torch.optim.AdamW(model.parameters(), lr=3e-3)
-    losses = [float(train_step(model, optimizer, batch, 3e-3).total) for _ in range(12)]
+    losses = [float(train_step(model, optimizer, batch, 3e-3).total) for _ in range(10)]
     assert losses[-1] < 0.7 * losses[0], losses
 
 
