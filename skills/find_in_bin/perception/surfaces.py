@@ -42,6 +42,8 @@ from numpy.typing import NDArray
 __all__ = ["SurfaceParams", "detect_all_surfaces", "detect_surfaces"]
 
 _EPS = 1e-12
+_X_AXIS = np.array([1.0, 0.0, 0.0])
+_Y_AXIS = np.array([0.0, 1.0, 0.0])
 
 
 @dataclass(frozen=True)
@@ -111,6 +113,7 @@ class _Model:
     axis: FloatArray | None = None
     centre: FloatArray | None = None
     radius: float = 0.0
+    count: int = 0
 
 
 def _unit3(v: FloatArray) -> FloatArray:
@@ -180,36 +183,58 @@ def _normals(points: FloatArray, mask: NDArray[np.bool_], params: SurfaceParams)
     return n
 
 
-def _fit_plane(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.random.Generator, params: SurfaceParams) -> _Model | None:
-    cos_tol = np.cos(np.radians(params.normal_deg))
+_YZX = np.array([1, 2, 0])
+_ZXY = np.array([2, 0, 1])
+
+
+def _cross_pairs(e: FloatArray) -> FloatArray:
+    """Cross products (K, 3) of the pairs (K, 2, 3): ``e[:, 0] x e[:, 1]``, the same products and differences as :func:`cross`."""
+    r1, r2 = e[..., _YZX], e[..., _ZXY]
+    out: FloatArray = r1[:, 0] * r2[:, 1]
+    out -= r2[:, 0] * r1[:, 1]
+    return out
+
+
+def _fit_plane(pn: FloatArray, scored: FloatArray, rng: np.random.Generator, params: SurfaceParams) -> _Model | None:
+    """The best plane on the points and normals ``pn`` (2, N, 3), hypotheses scored on ``scored`` (2, M, 3); None when degenerate.
+
+    Every hypothesis (3 random points) is scored at once: (M, K) point-to-plane distances and
+    normal alignments, M points by K hypotheses.
+    """
+    p = pn[0]
+    cos_tol = math.cos(math.radians(params.normal_deg))
     idx = rng.integers(0, len(p), size=(params.plane_iterations, 3))
-    a, b, c = p[idx[:, 0]], p[idx[:, 1]], p[idx[:, 2]]
-    normals = cross(b - a, c - a)
-    good = np.linalg.norm(normals, axis=1) > 1e-9
-    if not good.any():
-        return None
-    normals = _unit(normals[good])
-    a = a[good]
-    ps, ns = p[sub], n[sub]
-    # (M, K) point-to-plane distances and normal alignments, in place (the same operations).
-    dist = ps @ normals.T
-    dist -= np.sum(a * normals, axis=1)
+    tri = p[idx]  # (K, 3, 3): a, b, c of each hypothesis
+    normals = _cross_pairs(tri[:, 1:] - tri[:, :1])  # (b - a) x (c - a)
+    length = np.sqrt((normals * normals).sum(axis=1))  # np.linalg.norm's sum, in its order
+    a = tri[:, 0]
+    good = length > 1e-9
+    if not good.all():
+        if not good.any():
+            return None
+        normals, length, a = normals[good], length[good], a[good]
+    normals /= np.maximum(length, _EPS)[:, None]
+    dist = scored[0] @ normals.T
+    dist -= (a * normals).sum(axis=1)
     np.abs(dist, out=dist)
     hit = dist < params.distance_m
-    align = ns @ normals.T
+    align = scored[1] @ normals.T
     np.abs(align, out=align)
     hit &= align > cos_tol
-    score = np.count_nonzero(hit, axis=0)
-    best = int(np.argmax(score))
+    best = int(np.argmax(np.count_nonzero(hit, axis=0)))
     normal, point = normals[best], a[best]
 
-    def inliers(normal: FloatArray, offset: float) -> NDArray[np.bool_]:
-        out: NDArray[np.bool_] = (np.abs(p @ normal + offset) < params.distance_m) & (np.abs(n @ normal) > cos_tol)
-        return out
+    def inliers(normal: FloatArray, offset: float) -> tuple[NDArray[np.bool_], int]:
+        """Inliers (N,) of the plane n.x + offset = 0 and their count: within distance_m, normal within normal_deg."""
+        d, c = pn @ normal  # (2, N): p.normal, n.normal
+        d += offset
+        inl = np.abs(d) < params.distance_m
+        inl &= np.abs(c) > cos_tol
+        return inl, int(np.count_nonzero(inl))
 
-    inl = inliers(normal, -float(point @ normal))
+    inl, count = inliers(normal, -float(point @ normal))
     for _ in range(2):  # refine by least squares on the inliers
-        if np.count_nonzero(inl) < 3:
+        if count < 3:
             break
         q = p[inl]
         centre = q.mean(axis=0)
@@ -218,80 +243,94 @@ def _fit_plane(p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.ran
         rel = q - centre
         _, vecs = np.linalg.eigh(rel.T @ rel)
         normal = vecs[:, 0]
-        refined = inliers(normal, -float(centre @ normal))
-        if np.count_nonzero(refined) < np.count_nonzero(inl):
+        refined, refined_count = inliers(normal, -float(centre @ normal))
+        if refined_count < count:
             break
-        inl, point = refined, centre
-    if inl.any() and float(np.mean(p[inl] @ normal)) > 0:  # towards the camera at the origin
+        inl, count, point = refined, refined_count, centre
+    if count and float((p[inl] @ normal).sum()) > 0:  # towards the camera at the origin (the sum's sign is the mean's)
         normal = -normal
-    return _Model("plane", inl, normal, offset=-float(point @ normal))
+    return _Model("plane", inl, normal, offset=-float(point @ normal), count=count)
 
 
 def _circle_fit(xy: FloatArray) -> tuple[FloatArray, float]:
     """Algebraic (Kasa) circle fit to points (N, 2): centre (2,), radius."""
-    a = np.column_stack([2.0 * xy, np.ones(len(xy))])
-    b = np.sum(xy * xy, axis=1)
+    a = np.empty((len(xy), 3))
+    np.multiply(xy, 2.0, out=a[:, :2])
+    a[:, 2] = 1.0
+    b = (xy * xy).sum(axis=1)
     sol, *_ = np.linalg.lstsq(a, b, rcond=None)
     centre = sol[:2]
-    return centre, float(np.sqrt(max(sol[2] + centre @ centre, 0.0)))
+    return centre, math.sqrt(max(float(sol[2] + centre @ centre), 0.0))
 
 
-def _cylinder_inliers(p: FloatArray, n: FloatArray, axis: FloatArray, centre: FloatArray, radius: float, params: SurfaceParams) -> NDArray[np.bool_]:
+def _cylinder_inliers(pn: FloatArray, axis: FloatArray, centre: FloatArray, radius: float, params: SurfaceParams) -> tuple[NDArray[np.bool_], int]:
+    """Inliers (N,) of a cylinder among the points and normals ``pn`` (2, N, 3), and their count.
+
+    Within ``distance_m`` of the surface, the normal within ``normal_deg`` of the radial direction.
+    """
+    p, n = pn[0], pn[1]
     v = p - centre
-    perp = v - np.outer(v @ axis, axis)
-    dist = np.linalg.norm(perp, axis=1)
-    radial = perp / np.maximum(dist, _EPS)[:, None]
-    out: NDArray[np.bool_] = (np.abs(dist - radius) < params.distance_m) & (np.sum(n * radial, axis=1) > np.cos(np.radians(params.normal_deg)))
-    return out
+    perp = v - np.multiply.outer(v @ axis, axis)
+    dist = np.sqrt((perp * perp).sum(axis=1))  # np.linalg.norm's sum, in its order
+    cos_r = (n * perp).sum(axis=1)
+    cos_r /= np.maximum(dist, _EPS)  # n.radial without the (N, 3) radial
+    dist -= radius
+    out: NDArray[np.bool_] = np.abs(dist) < params.distance_m
+    out &= cos_r > math.cos(math.radians(params.normal_deg))
+    return out, int(np.count_nonzero(out))
 
 
-def _fit_cylinder(
-    p: FloatArray, n: FloatArray, sub: NDArray[np.int64], rng: np.random.Generator, params: SurfaceParams, need: float = 0.0
-) -> _Model | None:
-    """The best cylinder on points ``p`` (N, 3) with normals ``n`` (N, 3), hypotheses scored on ``sub``; None when none qualifies.
+def _fit_cylinder(pn: FloatArray, scored: FloatArray, rng: np.random.Generator, params: SurfaceParams, need: float = 0.0) -> _Model | None:
+    """The best cylinder on the points and normals ``pn`` (2, N, 3), hypotheses scored on ``scored`` (2, M, 3); None when none qualifies.
 
     ``need``: the caller rejects a cylinder with fewer inliers, so one is dropped as soon as its
     refined inliers are known, before the (costly) arc and residual tests; the random draws are
     the same either way.
     """
+    p, n = pn[0], pn[1]
     r_lo, r_hi = params.radius_range_m
     idx = rng.integers(0, len(p), size=(params.cylinder_iterations, 2))
-    p1, p2, n1, n2 = p[idx[:, 0]], p[idx[:, 1]], n[idx[:, 0]], n[idx[:, 1]]
-    cr = cross(n1, n2)
-    ok = np.linalg.norm(cr, axis=1) > np.sin(np.radians(params.min_normal_angle_deg))
+    pair_n = n[idx]  # (K, 2, 3)
+    cr = _cross_pairs(pair_n)
+    length = np.sqrt((cr * cr).sum(axis=1))
+    ok = length > math.sin(math.radians(params.min_normal_angle_deg))
     if not ok.any():
         return None
-    p1, p2, n1, n2 = p1[ok], p2[ok], n1[ok], n2[ok]
-    axes = _unit(cr[ok])
+    pair_p = p[idx]
+    if not ok.all():
+        pair_p, pair_n, cr, length = pair_p[ok], pair_n[ok], cr[ok], length[ok]
+    axes = cr / np.maximum(length, _EPS)[:, None]
+    p1, p2, n1, n2 = pair_p[:, 0], pair_p[:, 1], pair_n[:, 0], pair_n[:, 1]
     # Closest points of the lines p1 + t n1 and p2 + s n2 (normals point out: t, s ~ -radius).
     d = p2 - p1
-    c12 = np.sum(n1 * n2, axis=1)
+    c12 = (n1 * n2).sum(axis=1)
     det = np.maximum(1.0 - c12 * c12, _EPS)
-    d1, d2 = np.sum(n1 * d, axis=1), np.sum(n2 * d, axis=1)
+    d1, d2 = (n1 * d).sum(axis=1), (n2 * d).sum(axis=1)
     t = (d1 - c12 * d2) / det
     s = (c12 * d1 - d2) / det
-    centres = 0.5 * ((p1 + t[:, None] * n1) + (p2 + s[:, None] * n2))
     radii = 0.5 * (-t - s)
     valid = (t < 0) & (s < 0) & (radii >= r_lo) & (radii <= r_hi)
     if not valid.any():
         return None
-    axes, centres, radii = axes[valid], centres[valid], radii[valid]
-    ps, ns = p[sub], n[sub]
+    if not valid.all():
+        p1, p2, n1, n2, t, s, axes, radii = p1[valid], p2[valid], n1[valid], n2[valid], t[valid], s[valid], axes[valid], radii[valid]
+    centres = 0.5 * ((p1 + t[:, None] * n1) + (p2 + s[:, None] * n2))
+    ps, ns = scored[0], scored[1]
     # (M, K) matrices, M points by K hypotheses: v = ps - c, along = v.a, perp = v - along a;
     # dist = |perp|, cos_r = n.perp / dist. In place, in the same operation order as the plain
-    # expressions (bit-identical), to spare a dozen (M, K) temporaries.
+    # expressions, to spare a dozen (M, K) temporaries.
     along = ps @ axes.T
-    along -= np.sum(centres * axes, axis=1)
+    along -= (centres * axes).sum(axis=1)
     dist = ps @ centres.T
     dist *= -2.0
-    dist += np.sum(ps * ps, axis=1)[:, None]
-    dist += np.sum(centres * centres, axis=1)  # |v|^2
+    dist += (ps * ps).sum(axis=1)[:, None]
+    dist += (centres * centres).sum(axis=1)  # |v|^2
     tmp = along * along
     dist -= tmp
     np.maximum(dist, 0.0, out=dist)
     np.sqrt(dist, out=dist)
     cos_r = ns @ centres.T
-    np.subtract(np.sum(ns * ps, axis=1)[:, None], cos_r, out=cos_r)  # n.v
+    np.subtract((ns * ps).sum(axis=1)[:, None], cos_r, out=cos_r)  # n.v
     np.multiply(along, ns @ axes.T, out=tmp)
     cos_r -= tmp
     np.maximum(dist, _EPS, out=tmp)
@@ -299,33 +338,32 @@ def _fit_cylinder(
     np.subtract(dist, radii, out=tmp)
     np.abs(tmp, out=tmp)
     hit = tmp < params.distance_m
-    hit &= cos_r > np.cos(np.radians(params.normal_deg))
-    score = np.count_nonzero(hit, axis=0)
-    best = int(np.argmax(score))
+    hit &= cos_r > math.cos(math.radians(params.normal_deg))
+    best = int(np.argmax(np.count_nonzero(hit, axis=0)))
     axis, centre, radius = axes[best], centres[best], float(radii[best])
-    inl = _cylinder_inliers(p, n, axis, centre, radius, params)
+    inl, count = _cylinder_inliers(pn, axis, centre, radius, params)
     for _ in range(2):  # refine: axis from the normals, centre and radius from a circle fit
-        if np.count_nonzero(inl) < 6:
+        if count < 6:
             break
         nn = n[inl]
         _, vecs = np.linalg.eigh(nn.T @ nn)
         new_axis = vecs[:, 0]
-        u = _unit3(cross3(new_axis, np.array([1.0, 0.0, 0.0] if abs(new_axis[0]) < 0.9 else [0.0, 1.0, 0.0])))
+        u = _unit3(cross3(new_axis, _X_AXIS if abs(new_axis[0]) < 0.9 else _Y_AXIS))
         w = cross3(new_axis, u)
         q = p[inl]
-        c2, new_radius = _circle_fit(np.column_stack([q @ u, q @ w]))
+        c2, new_radius = _circle_fit(q @ np.stack([u, w], axis=1))
         if not r_lo <= new_radius <= r_hi:
             break
-        new_centre = c2[0] * u + c2[1] * w + float(np.mean(q @ new_axis)) * new_axis
-        refined = _cylinder_inliers(p, n, new_axis, new_centre, new_radius, params)
-        if np.count_nonzero(refined) < np.count_nonzero(inl):
+        new_centre = c2[0] * u + c2[1] * w + float((q @ new_axis).mean()) * new_axis
+        refined, refined_count = _cylinder_inliers(pn, new_axis, new_centre, new_radius, params)
+        if refined_count < count:
             break
-        inl, axis, centre, radius = refined, new_axis, new_centre, new_radius
-    if np.count_nonzero(inl) < need:
+        inl, count, axis, centre, radius = refined, refined_count, new_axis, new_centre, new_radius
+    if count < need:
         return None
     if _normal_arc_deg(n[inl], axis) < params.min_arc_deg or _normal_residual_deg(p[inl], n[inl], axis, centre) > params.max_normal_residual_deg:
         return None
-    return _Model("cylinder", inl, axis.copy(), axis=axis, centre=centre, radius=radius)
+    return _Model("cylinder", inl, axis.copy(), axis=axis, centre=centre, radius=radius, count=count)
 
 
 def _quantile(values: FloatArray, q: float) -> float:
@@ -366,13 +404,19 @@ def _normal_arc_deg(normals: FloatArray, axis: FloatArray) -> float:
     return float(hi - lo)
 
 
-def _largest_region(rows: NDArray[np.int64], cols: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.bool_]:
-    """Which of the pixels (rows, cols) of a (h, w) crop belong to their largest 8-connected region."""
-    image = np.zeros(shape, dtype=np.uint8)
+def _largest_region(rows: NDArray[np.int64], cols: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """Which of the pixels (rows, cols) belong to their largest 8-connected region (in an image of their bounding box only)."""
+    if len(rows) == 0:
+        return np.zeros(0, dtype=bool)
+    r0, c0 = int(rows.min()), int(cols.min())
+    rows, cols = rows - r0, cols - c0
+    image = np.zeros((int(rows.max()) + 1, int(cols.max()) + 1), dtype=np.uint8)
     image[rows, cols] = 1
     count, labels, stats, _ = cv2.connectedComponentsWithStats(image, connectivity=8)
     if count <= 1:
         return np.zeros(len(rows), dtype=bool)
+    if count == 2:  # one region: all of them
+        return np.ones(len(rows), dtype=bool)
     best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     out: NDArray[np.bool_] = labels[rows, cols] == best
     return out
@@ -475,36 +519,39 @@ def detect_surfaces(
         sub_mask = labels[box] == label
         normals = _normals(points[box], sub_mask, params)
         rr, ccs = np.nonzero(sub_mask & np.isfinite(normals[..., 0]))
-        p_all = points[box][rr, ccs]
-        n_all = normals[rr, ccs]
-        pool = np.ones(len(rr), dtype=bool)
+        pn = np.stack([points[box][rr, ccs], normals[rr, ccs]])  # (2, N, 3): the live points and their normals
+        home = np.arange(len(rr))  # each live point's index into rr, ccs
         for _ in range(params.max_surfaces):
-            live = np.flatnonzero(pool)
-            if len(live) < params.min_points:
+            live = pn.shape[1]
+            if live < params.min_points:
                 break
-            p, n = p_all[live], n_all[live]
-            sub = rng.choice(len(live), size=min(params.score_points, len(live)), replace=False).astype(np.int64)
-            plane = _fit_plane(p, n, sub, rng, params)
-            n_plane = int(np.count_nonzero(plane.inliers)) if plane is not None else 0
+            m = min(params.score_points, live)
+            sub = rng.choice(live, size=m, replace=False)
+            # Scored on the subsample; a subsample of every point is a permutation of them, whose
+            # inlier counts are those of the points in their order (the draw still advances the stream).
+            scored = pn[:, sub] if m < live else pn
+            plane = _fit_plane(pn, scored, rng, params)
+            n_plane = plane.count if plane is not None else 0
             # A cylinder must beat the plane by cylinder_gain: impossible when the plane explains enough.
-            hopeless = len(live) < params.cylinder_gain * n_plane
+            hopeless = live < params.cylinder_gain * n_plane
             need = max(params.min_points, params.cylinder_gain * n_plane)
-            cylinder = None if hopeless else _fit_cylinder(p, n, sub, rng, params, need)
+            cylinder = None if hopeless else _fit_cylinder(pn, scored, rng, params, need)
             best = plane
-            if cylinder is not None:
-                n_cyl = int(np.count_nonzero(cylinder.inliers))
-                if n_cyl >= params.min_points and n_cyl >= params.cylinder_gain * n_plane:
-                    best = cylinder
-            if best is None or np.count_nonzero(best.inliers) < params.min_points:
+            if cylinder is not None and cylinder.count >= params.min_points and cylinder.count >= params.cylinder_gain * n_plane:
+                best = cylinder
+            if best is None or best.count < params.min_points:
                 break
-            chosen = live[best.inliers]
-            region = _largest_region(rr[chosen], ccs[chosen], sub_mask.shape)
+            chosen = np.flatnonzero(best.inliers)
+            taken = home[chosen]
+            region = _largest_region(rr[taken], ccs[taken])
             if np.count_nonzero(region) < params.min_points:
                 break
-            chosen = chosen[region]
-            pool[chosen] = False
-            pixels = np.column_stack([rr[chosen] + box[0].start + r0, ccs[chosen] + box[1].start + c0]).astype(np.int64)
-            surfaces.append(_surface(best, p_all[chosen], pixels, frame, cluster.colour, first_id + len(surfaces)))
+            chosen, taken = chosen[region], taken[region]
+            pixels = np.column_stack([rr[taken] + (box[0].start + r0), ccs[taken] + (box[1].start + c0)])
+            surfaces.append(_surface(best, pn[0, chosen], pixels, frame, cluster.colour, first_id + len(surfaces)))
+            keep = np.ones(live, dtype=bool)
+            keep[chosen] = False
+            pn, home = pn[:, keep], home[keep]
     return surfaces
 
 
