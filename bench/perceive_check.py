@@ -124,11 +124,12 @@ def _pixels(surface: Any) -> set[tuple[int, int]]:
 
 def detected_surfaces(pipeline: ModuleType, frame: Any, workspace: Any) -> list[Any]:
     """Every surface a pipeline module's stages detect in ``frame`` (before identification drops any), with its defaults."""
-    params = pipeline.PerceptionParams()
-    mask = pipeline.container_mask(frame, workspace.container, workspace.table)
-    clusters = pipeline.colour_clusters(frame, mask, pipeline.default_db().colours)
-    surfaces: list[Any] = pipeline.detect_all_surfaces(frame, clusters, params.surfaces)
-    return surfaces
+    package = pipeline.__name__.rpartition(".")[0]
+    colour, surfaces = importlib.import_module(f"{package}.colour"), importlib.import_module(f"{package}.surfaces")
+    mask = colour.container_mask(frame, workspace.container, workspace.table)
+    clusters = colour.colour_clusters(frame, mask, pipeline.default_db().colours)
+    found: list[Any] = surfaces.detect_all_surfaces(frame, clusters, pipeline.PerceptionParams().surfaces)
+    return found
 
 
 def compare_surfaces(label: str, old: Sequence[Any], new: Sequence[Any]) -> list[str]:

@@ -2,7 +2,7 @@
 
 :func:`estimate_scene` chains the stages, each a pure function of its own module:
 
-1. ``mask``: :func:`.colour.container_mask`, the valid-depth pixels that see the container's
+1. ``mask``: :func:`.colour.container_cloud`, the valid-depth pixels that see the container's
    contents (their world points are the estimate's ``cloud``).
 2. ``colour``: :func:`.colour.colour_clusters`, those pixels split by database colour (HSV).
 3. ``surfaces``: :func:`.surfaces.detect_all_surfaces`, RANSAC planes and cylinders per cluster.
@@ -44,7 +44,7 @@ import numpy as np
 from clutterbt.backends.objectdb import ObjectDatabase, load_blocks
 from clutterbt.backends.types import RGBDFrame
 from clutterbt.backends.workspace import Workspace
-from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask, valid_world_points
+from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_cloud
 from clutterbt.skills.find_in_bin.perception.identify import (
     MAX_SIZE_DIFF_MM,
     object_probabilities,
@@ -253,21 +253,14 @@ def estimate_scene(
         return SceneEstimate(objects=objects, cloud=cloud, stamp=float(frame.stamp), method=method)
 
     with stage("mask"):
-        world = valid_world_points(frame)
-        mask = container_mask(
+        mask, cloud = container_cloud(
             frame,
             container,
             workspace.table,
             margin_m=params.mask_margin_m,
             surface_clearance_m=params.surface_clearance_m,
             table_clearance_m=params.table_clearance_m,
-            world=world,
         )
-        if mask.any():
-            points, valid = world
-            cloud = np.asarray(points[mask[valid]], dtype=np.float64)
-        else:
-            cloud = np.zeros((0, 3), dtype=np.float64)
     if len(cloud) == 0:
         return finish((), cloud)
 
