@@ -246,6 +246,12 @@ def _median(values: Sequence[float]) -> float:
     return float(np.median(values)) if len(values) else float("nan")
 
 
+def _floor(values: Sequence[float], frames: int) -> float:
+    """Mean over the frames of each frame's least value (``values`` round by round, ``frames`` a round)."""
+    by_frame = np.asarray(values, dtype=np.float64).reshape(-1, frames)
+    return float(by_frame.min(axis=0).mean())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line (module docstring); 0 when identical, 1 when a difference was found."""
     parser = argparse.ArgumentParser(prog="python -m clutterbt.bench.perceive_check", description=__doc__.splitlines()[0])
@@ -304,6 +310,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{'':>6} {'wall':>7} {'cpu':>7} " + " ".join(f"{s:>9}" for s in stages))
         for name, t in result.items():
             print(f"{name:>6} {_median(t.wall):7.1f} {_median(t.cpu):7.1f} " + " ".join(f"{_median(t.stages.get(s, [])):9.2f}" for s in stages))
+        # Per frame the least over the rounds, averaged over the frames: the cost with the least interference.
+        print(f"floor: per frame the least of the {args.rounds} rounds, mean over the {len(frames)} frames (ms)")
+        for name, t in result.items():
+            print(
+                f"{name:>6} {_floor(t.wall, len(frames)):7.1f} {_floor(t.cpu, len(frames)):7.1f} "
+                + " ".join(f"{_floor(t.stages.get(s, []), len(frames)):9.2f}" for s in stages)
+            )
     return 1 if differences else 0
 
 

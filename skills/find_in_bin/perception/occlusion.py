@@ -47,7 +47,7 @@ Kinect's depth noise at 1 m, thinner than any object of the set).
 from __future__ import annotations
 
 import enum
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -134,16 +134,28 @@ def occlusion_rays(
         The :class:`OcclusionRays` (empty arrays when the surface has no usable boundary).
     """
     ring = _ring_points(surface, ring_mm / 1000.0, spacing_mm / 1000.0)
+    origin = np.asarray(frame.T_world_camera, dtype=np.float64)[:3, 3].copy()
+    if len(ring) == 0:
+        return OcclusionRays(origin, ring, np.full((0, 2), -1, dtype=np.int64), np.zeros(0), np.full(0, np.nan), np.zeros(0, dtype=np.int8))
+    pixels, expected, measured, status = _ring_status(ring, frame, depth_margin_mm / 1000.0, mask)
+    if surface.kind == "cylinder":
+        _clear_own_cylinder(surface, frame, pixels, measured, status, depth_margin_mm / 1000.0, ring_mm / 1000.0)
+    return OcclusionRays(origin, ring, pixels, expected, measured, status)
+
+
+def _ring_status(
+    ring: FloatArray, frame: RGBDFrame, margin: float, mask: NDArray[np.bool_] | None
+) -> tuple[NDArray[np.int64], FloatArray, FloatArray, NDArray[np.int8]]:
+    """Pixels (M, 2), expected and measured depths (M,) and statuses (M,) of ring points (M, 3), world, m (module, steps 2-3).
+
+    Obstructed ring points of a cylinder are not yet checked against the cylinder itself (:func:`_clear_own_cylinder`).
+    """
     T = np.asarray(frame.T_world_camera, dtype=np.float64)  # noqa: N806 - transform naming convention
     rotation, origin = T[:3, :3], T[:3, 3]
-    margin = depth_margin_mm / 1000.0
     m = len(ring)
     pixels = np.full((m, 2), -1, dtype=np.int64)
     measured = np.full(m, np.nan)
     status = np.full(m, RingStatus.OUTSIDE, dtype=np.int8)
-    if m == 0:
-        return OcclusionRays(origin.copy(), ring, pixels, np.zeros(0), measured, status)
-
     points_camera = (ring - origin) @ rotation  # R^T (p - t), row-wise
     expected = points_camera[:, 2].copy()
     in_front = expected > 1e-6
@@ -166,13 +178,56 @@ def occlusion_rays(
     nearer = np.zeros(m, dtype=bool)
     nearer[valid] = measured[valid] < expected[valid] - margin
     status[valid & ~nearer] = RingStatus.CLEAR
-    obstructed = valid & nearer
-    if surface.kind == "cylinder" and np.any(obstructed):
-        own = _on_own_cylinder(surface, frame, pixels, measured, obstructed, margin, ring_mm / 1000.0)
+    status[valid & nearer] = RingStatus.OBSTRUCTED
+    return pixels, expected, measured, status
+
+
+def _clear_own_cylinder(
+    surface: DetectedSurface, frame: RGBDFrame, pixels: NDArray[np.int64], measured: FloatArray, status: NDArray[np.int8], margin: float, ring: float
+) -> None:
+    """Marks CLEAR, in ``status`` (M,) of the surface's own ring, the obstructed points whose measured point lies on the cylinder itself."""
+    obstructed = status == RingStatus.OBSTRUCTED
+    if np.any(obstructed):
+        own = _on_own_cylinder(surface, frame, pixels, measured, obstructed, margin, ring)
         status[obstructed & own] = RingStatus.CLEAR
-        obstructed &= ~own
-    status[obstructed] = RingStatus.OBSTRUCTED
-    return OcclusionRays(origin.copy(), ring, pixels, expected, measured, status)
+
+
+def occluded_surfaces(
+    surfaces: Sequence[DetectedSurface],
+    frame: RGBDFrame,
+    ring_mm: float = DEFAULT_RING_MM,
+    depth_margin_mm: float = DEFAULT_DEPTH_MARGIN_MM,
+    min_fraction: float = DEFAULT_MIN_FRACTION,
+    *,
+    spacing_mm: float = DEFAULT_SPACING_MM,
+    mask: NDArray[np.bool_] | None = None,
+) -> list[bool]:
+    """:func:`is_occluded` of every surface of a frame, their rings projected and read together (the same verdicts).
+
+    The planes' rings are built together (:func:`_plane_rings`), every ring point is projected and
+    looked up in one pass, and only a cylinder's obstructed points are checked against itself one
+    surface at a time. Arguments as for :func:`is_occluded`.
+    """
+    ring, spacing, margin = ring_mm / 1000.0, spacing_mm / 1000.0, depth_margin_mm / 1000.0
+    rings: list[FloatArray] = [np.zeros((0, 3))] * len(surfaces)
+    planes = [i for i, s in enumerate(surfaces) if s.kind == "plane"]
+    for i, points in zip(planes, _plane_rings([surfaces[i] for i in planes], ring, spacing), strict=True):
+        rings[i] = points
+    for i, s in enumerate(surfaces):
+        if s.kind != "plane":
+            rings[i] = _ring_points(s, ring, spacing)
+    counts = np.array([len(r) for r in rings], dtype=np.int64)
+    if counts.sum() == 0:
+        return [True] * len(surfaces)
+    pixels, _, measured, status = _ring_status(np.concatenate(rings, axis=0), frame, margin, mask)
+    ends = np.cumsum(counts)
+    for i, s in enumerate(surfaces):
+        if s.kind != "plane" and counts[i]:
+            part = slice(int(ends[i] - counts[i]), int(ends[i]))
+            _clear_own_cylinder(s, frame, pixels[part], measured[part], status[part], margin, ring)
+    obstructed = np.bincount(np.repeat(np.arange(len(surfaces)), counts), weights=status == RingStatus.OBSTRUCTED, minlength=len(surfaces))
+    # The fraction k / m as OcclusionRays.obstructed_fraction computes it (1.0 without ring points).
+    return [bool(counts[i] == 0 or obstructed[i] / counts[i] > min_fraction) for i in range(len(surfaces))]
 
 
 def is_occluded(
@@ -237,6 +292,81 @@ def _ring_points(surface: DetectedSurface, ring: float, spacing: float) -> Float
     if polygon is None:
         return np.zeros((0, 3))
     return roll(_offset_polygon(polygon, ring, spacing))
+
+
+def _plane_rings(surfaces: Sequence[DetectedSurface], ring: float, spacing: float) -> list[FloatArray]:
+    """:func:`_ring_points` of planar surfaces (each (M_i, 3), world, m), their boundaries offset together.
+
+    A surface whose boundary is not a polygon of non-zero area takes :func:`_ring_points`'s own
+    path (its points' hull); the rest are offset as one batch of polygons, each point in its own
+    surface's plane frame, in the same arithmetic as one at a time.
+    """
+    out: list[FloatArray] = [np.zeros((0, 3))] * len(surfaces)
+    batch: list[int] = []
+    polygons: list[FloatArray] = []
+    areas: list[float] = []
+    frames: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    for i, surface in enumerate(surfaces):
+        origin = np.asarray(surface.centroid, dtype=np.float64)
+        e1, e2 = plane_basis(unit3(np.asarray(surface.normal, dtype=np.float64)))
+        boundary = _open_boundary(surface)
+        if len(boundary) >= 3:
+            rel = boundary - origin
+            polygon = np.stack([rel @ e1, rel @ e2], axis=1)
+            area = _signed_area(polygon)
+            if abs(area) > 1e-12:
+                batch.append(i)
+                polygons.append(polygon)
+                areas.append(area)
+                frames.append((origin, e1, e2))
+                continue
+        out[i] = _ring_points(surface, ring, spacing)
+    if not batch:
+        return out
+    samples, owner = _offset_polygons(polygons, areas, ring, spacing)
+    origins, e1s, e2s = (np.stack([f[k] for f in frames])[owner] for k in range(3))
+    lifted: FloatArray = origins + samples[:, :1] * e1s + samples[:, 1:2] * e2s
+    ends = np.cumsum(np.bincount(owner, minlength=len(batch)))
+    for k, i in enumerate(batch):
+        out[i] = lifted[(ends[k - 1] if k else 0) : ends[k]]
+    return out
+
+
+def _open_boundary(surface: DetectedSurface) -> FloatArray:
+    """The surface's boundary (K, 3) without a closing point that repeats the first."""
+    boundary = np.asarray(surface.boundary, dtype=np.float64).reshape(-1, 3)
+    # np.allclose's test (rtol 1e-5, atol 1e-8) written out: np.allclose costs ~20 us a call.
+    if len(boundary) >= 2 and bool(np.all(np.abs(boundary[0] - boundary[-1]) <= 1e-8 + 1e-5 * np.abs(boundary[-1]))):
+        boundary = boundary[:-1]
+    return boundary
+
+
+def _offset_polygons(polygons: Sequence[FloatArray], areas: Sequence[float], offset: float, spacing: float) -> tuple[FloatArray, NDArray[np.int64]]:
+    """:func:`_offset_polygon` of several polygons (K_i, 2) with their signed areas at once: the samples (M, 2) in polygon order and each one's polygon (M,)."""
+    sizes = np.array([len(p) for p in polygons], dtype=np.int64)
+    starts = np.cumsum(sizes) - sizes
+    owner_of_vertex = np.repeat(np.arange(len(polygons)), sizes)
+    vertices = np.concatenate(polygons, axis=0)
+    index = np.arange(len(vertices))
+    following = index + 1  # the next vertex of the same polygon
+    following[starts + sizes - 1] = starts
+    reverse = np.asarray(areas) < 0  # each polygon counter-clockwise, as _offset_polygon does
+    if reverse.any():
+        flipped = starts[owner_of_vertex] + (sizes[owner_of_vertex] - 1 - (index - starts[owner_of_vertex]))
+        index = np.where(reverse[owner_of_vertex], flipped, index)
+        vertices = vertices[index]
+    start = vertices
+    d = vertices[following] - start
+    length = np.hypot(d[:, 0], d[:, 1])
+    keep = length >= 1e-9
+    start, d, length, owner = start[keep], d[keep], length[keep], owner_of_vertex[keep]
+    outward = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]  # counter-clockwise polygon: right of the edge
+    counts = np.maximum(1, np.rint(length / spacing)).astype(np.int64)  # rint rounds half to even, as round()
+    edge = np.repeat(np.arange(len(counts)), counts)
+    first = np.cumsum(counts) - counts
+    s = ((np.arange(len(edge)) - first[edge]) + 0.5) / counts[edge]
+    out: FloatArray = start[edge] + s[:, None] * d[edge] + offset * outward[edge]
+    return out, owner[edge]
 
 
 def _boundary_2d(surface: DetectedSurface, to_2d: _Map) -> FloatArray | None:

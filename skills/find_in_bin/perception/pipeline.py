@@ -6,7 +6,7 @@
    contents (their world points are the estimate's ``cloud``).
 2. ``colour``: :func:`.colour.colour_clusters`, those pixels split by database colour (HSV).
 3. ``surfaces``: :func:`.surfaces.detect_all_surfaces`, RANSAC planes and cylinders per cluster.
-4. ``occlusion``: per surface, :func:`.occlusion.is_occluded` (Fig. 7), with the container mask
+4. ``occlusion``: per surface, :func:`.occlusion.is_occluded` (Fig. 7; all at once, :func:`.occlusion.occluded_surfaces`), with the container mask
    as the region where an occluder may be (the bin's wall and the table are not objects). The
    ``no_occlusion_aware`` baseline (Sec. III-D) skips the check: every surface is un-occluded.
 5. ``identify``: un-occluded surfaces get their generic shape fits (:func:`.shapes.fit_surface`)
@@ -65,7 +65,7 @@ from clutterbt.skills.find_in_bin.perception.occlusion import (
     DEFAULT_RING_MM,
     DEFAULT_SPACING_MM,
     cylinder_axis_point,
-    is_occluded,
+    occluded_surfaces,
 )
 from clutterbt.skills.find_in_bin.perception.shapes import (
     MIN_AREA_RATIO,
@@ -280,18 +280,15 @@ def estimate_scene(
 
     with stage("occlusion"):
         if method == "proposed":
-            occluded = [
-                is_occluded(
-                    s,
-                    frame,
-                    params.ring_mm,
-                    params.depth_margin_mm,
-                    params.min_occluded_fraction,
-                    spacing_mm=params.ring_spacing_mm,
-                    mask=mask,
-                )
-                for s in surfaces
-            ]
+            occluded = occluded_surfaces(
+                surfaces,
+                frame,
+                params.ring_mm,
+                params.depth_margin_mm,
+                params.min_occluded_fraction,
+                spacing_mm=params.ring_spacing_mm,
+                mask=mask,
+            )
         else:
             occluded = [False] * len(surfaces)
 
