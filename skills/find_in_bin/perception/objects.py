@@ -88,19 +88,25 @@ def cluster_surfaces(
     prepared = [_Prepared.of(identity.surface) for identity in identities]
     # Exact pruning before the KD-tree test: two surfaces whose axis-aligned bounding boxes are
     # max_gap_mm or more apart cannot have a point pair closer than that (surfaces_join says no).
+    # The boxes' separations of all pairs at once (n x n), then the candidate pairs in (i, j) order.
     gap = max_gap_mm / 1000.0
-    for i in range(n):
-        for j in range(i + 1, n):
-            if find(i) == find(j):
-                continue
-            a, b = prepared[i], prepared[j]
-            if a.surface.colour != b.surface.colour or len(a.points) == 0 or len(b.points) == 0:
-                continue
-            separation = np.maximum(np.maximum(a.lo - b.hi, b.lo - a.hi), 0.0)
-            if float(np.sqrt(separation @ separation)) >= gap:
-                continue
-            if _join(a, b, max_gap_mm, max_angle_deg, angle_tol_deg, convex_tol_mm):
-                parent[max(find(i), find(j))] = min(find(i), find(j))
+    if n < 2:
+        return [[identity] for identity in identities]
+    lo, hi = np.stack([a.lo for a in prepared]), np.stack([a.hi for a in prepared])
+    separation = np.maximum(np.maximum(lo[:, None, :] - hi[None, :, :], lo[None, :, :] - hi[:, None, :]), 0.0)
+    near = np.sqrt((separation * separation).sum(axis=2)) < gap
+    colours = [a.surface.colour for a in prepared]
+    names = sorted(set(colours))
+    code = np.array([names.index(c) for c in colours])
+    near &= code[:, None] == code[None, :]
+    filled = np.array([len(a.points) > 0 for a in prepared])
+    near &= filled[:, None] & filled[None, :]
+    for i, j in zip(*np.nonzero(np.triu(near, k=1)), strict=True):
+        i, j = int(i), int(j)
+        if find(i) == find(j):
+            continue
+        if _join(prepared[i], prepared[j], max_gap_mm, max_angle_deg, angle_tol_deg, convex_tol_mm):
+            parent[max(find(i), find(j))] = min(find(i), find(j))
     groups: dict[int, list[SurfaceIdentity]] = {}
     for i, identity in enumerate(identities):
         groups.setdefault(find(i), []).append(identity)
