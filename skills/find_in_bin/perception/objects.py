@@ -101,8 +101,8 @@ def cluster_surfaces(
     near &= code[:, None] == code[None, :]
     filled = np.array([len(a.points) > 0 for a in prepared])
     near &= filled[:, None] & filled[None, :]
-    for i, j in zip(*np.nonzero(np.triu(near, k=1)), strict=True):
-        i, j = int(i), int(j)
+    rows, cols = np.nonzero(np.triu(near, k=1))
+    for i, j in zip(rows.tolist(), cols.tolist(), strict=True):
         if find(i) == find(j):
             continue
         if _join(prepared[i], prepared[j], max_gap_mm, max_angle_deg, angle_tol_deg, convex_tol_mm):
