@@ -2,11 +2,11 @@
 
 :func:`estimate_scene` chains the stages, each a pure function of its own module:
 
-1. ``mask``: :func:`.colour.container_mask`, the valid-depth pixels that see the container's
+1. ``mask``: :func:`.colour.container_cloud`, the valid-depth pixels that see the container's
    contents (their world points are the estimate's ``cloud``).
 2. ``colour``: :func:`.colour.colour_clusters`, those pixels split by database colour (HSV).
 3. ``surfaces``: :func:`.surfaces.detect_all_surfaces`, RANSAC planes and cylinders per cluster.
-4. ``occlusion``: per surface, :func:`.occlusion.is_occluded` (Fig. 7), with the container mask
+4. ``occlusion``: per surface, :func:`.occlusion.is_occluded` (Fig. 7; all at once, :func:`.occlusion.occluded_surfaces`), with the container mask
    as the region where an occluder may be (the bin's wall and the table are not objects). The
    ``no_occlusion_aware`` baseline (Sec. III-D) skips the check: every surface is un-occluded.
 5. ``identify``: un-occluded surfaces get their generic shape fits (:func:`.shapes.fit_surface`)
@@ -44,7 +44,7 @@ import numpy as np
 from clutterbt.backends.objectdb import ObjectDatabase, load_blocks
 from clutterbt.backends.types import RGBDFrame
 from clutterbt.backends.workspace import Workspace
-from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_mask, valid_world_points
+from clutterbt.skills.find_in_bin.perception.colour import colour_clusters, container_cloud
 from clutterbt.skills.find_in_bin.perception.identify import (
     MAX_SIZE_DIFF_MM,
     object_probabilities,
@@ -65,7 +65,7 @@ from clutterbt.skills.find_in_bin.perception.occlusion import (
     DEFAULT_RING_MM,
     DEFAULT_SPACING_MM,
     cylinder_axis_point,
-    is_occluded,
+    occluded_surfaces,
 )
 from clutterbt.skills.find_in_bin.perception.shapes import (
     MIN_AREA_RATIO,
@@ -253,21 +253,14 @@ def estimate_scene(
         return SceneEstimate(objects=objects, cloud=cloud, stamp=float(frame.stamp), method=method)
 
     with stage("mask"):
-        world = valid_world_points(frame)
-        mask = container_mask(
+        mask, cloud = container_cloud(
             frame,
             container,
             workspace.table,
             margin_m=params.mask_margin_m,
             surface_clearance_m=params.surface_clearance_m,
             table_clearance_m=params.table_clearance_m,
-            world=world,
         )
-        if mask.any():
-            points, valid = world
-            cloud = np.asarray(points[mask[valid]], dtype=np.float64)
-        else:
-            cloud = np.zeros((0, 3), dtype=np.float64)
     if len(cloud) == 0:
         return finish((), cloud)
 
@@ -287,18 +280,15 @@ def estimate_scene(
 
     with stage("occlusion"):
         if method == "proposed":
-            occluded = [
-                is_occluded(
-                    s,
-                    frame,
-                    params.ring_mm,
-                    params.depth_margin_mm,
-                    params.min_occluded_fraction,
-                    spacing_mm=params.ring_spacing_mm,
-                    mask=mask,
-                )
-                for s in surfaces
-            ]
+            occluded = occluded_surfaces(
+                surfaces,
+                frame,
+                params.ring_mm,
+                params.depth_margin_mm,
+                params.min_occluded_fraction,
+                spacing_mm=params.ring_spacing_mm,
+                mask=mask,
+            )
         else:
             occluded = [False] * len(surfaces)
 
