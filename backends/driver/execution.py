@@ -21,8 +21,10 @@ one *motion*, played on a :class:`~.clock.StepClock` from the step it started at
   stopping plan (:func:`.stopping.stopping_plan`) from the measured position and the commanded
   velocity, played like a trajectory without a handle; at its end the arm holds where it stopped.
 
-After a success, a failure or the end of a stop, there is no motion: the arm holds its last
-setpoint (motors keep their last target) and :meth:`~TrajectoryExecutor.command` returns None.
+After a success, a failure or the end of a stop, there is no motion and
+:meth:`~TrajectoryExecutor.command` returns None. A success returns the goal to hold (the last
+waypoint, zero velocity), which the driver commands once; after a failure the driver holds where
+the arm is; at the end of a stop the arm holds the stop's last setpoint (at rest).
 
 No I/O besides the device log; the clock, the log and the measurement are passed in.
 """
@@ -185,8 +187,15 @@ class TrajectoryExecutor:
         lo, hi = min(max(k, 0), last), min(max(k + steps, 0), last)
         return motion.plan.positions[lo : hi + 1]
 
-    def succeed(self) -> None:
-        """End the running trajectory as SUCCEEDED; the arm holds its goal (no more setpoints)."""
+    def succeed(self) -> Setpoint | None:
+        """End the running trajectory as SUCCEEDED; returns the goal to hold (its last waypoint at rest), None when nothing ran.
+
+        There are no more setpoints after it, so the driver gives its motors the returned hold once:
+        a trajectory that succeeds at its last step (the usual case: the joints reach the goal's
+        tolerance as the last sample is played) was last commanded the sample before the goal, with
+        that sample's feed-forward velocity, and motors that kept it would hold slightly short of the
+        goal, pushed by a small velocity target, until the next command.
+        """
         motion = self._motion
         if motion is not None and motion.action is not None:
             self._end(motion.action, ActionStatus.SUCCEEDED)
@@ -194,6 +203,8 @@ class TrajectoryExecutor:
             # later step measure the joints and report the success again (a result event per step),
             # and could even fail the succeeded action had a load pushed the holding arm off its goal.
             self._motion = None
+            return Setpoint(motion.plan.positions[-1], self._zeros)
+        return None
 
     def fail(self, code: str, message: str) -> None:
         """Record fault ``code`` and end the running trajectory as FAILED with ``message``; no more setpoints.
@@ -206,11 +217,15 @@ class TrajectoryExecutor:
             self._end(motion.action, ActionStatus.FAILED, message)
             self._motion = None
 
-    def succeed_at_end(self) -> None:
-        """Kinematic tracking (the joints are on their setpoint): update the progress; succeed once the end is reached."""
+    def succeed_at_end(self) -> Setpoint | None:
+        """Kinematic tracking (the joints are on their setpoint): update the progress; succeed once the end is reached.
+
+        Returns the goal to hold when it succeeded (as :meth:`succeed`), else None.
+        """
         running = self.poll()
         if running is not None and running.ended:
-            self.succeed()
+            return self.succeed()
+        return None
 
     # -- internals -----------------------------------------------------------------------------------
 

@@ -22,7 +22,10 @@ After the step the measured joints are compared with the command:
 - after its end, the action SUCCEEDS as soon as every joint is within :data:`TRACKING_TOLERANCE` of
   the final waypoint, or FAILS after :data:`SETTLE_TIMEOUT` with ``did not reach the goal: joint X
   off by Y rad`` (``goal_tolerance`` fault), holding where it is; a succeeded action is final (one
-  ``result`` event): the arm then holds and checks nothing more.
+  ``result`` event): the motors are then given the final waypoint at rest (zero velocity) and the
+  arm holds it, checking nothing more. (Until this was fixed, a trajectory that succeeded at its
+  last step, the usual case, left the motors on the sample before the goal with its small
+  feed-forward velocity.)
 
 Tracking: unloaded, the measured joints follow the command to ~1e-4 rad (the motors' position
 gain, see :mod:`.robot`); :data:`TRACKING_TOLERANCE` bounds it with a wide margin for loads
@@ -43,7 +46,7 @@ from numpy.typing import NDArray
 from ..driver.action import TrajectoryAction
 from ..driver.clock import StepClock
 from ..driver.devicelog import DeviceLog
-from ..driver.execution import TrajectoryExecutor
+from ..driver.execution import Setpoint, TrajectoryExecutor
 from ..robot_model import ArmGroup, JointLimits
 from ..types import ActionStatus, JointState, JointTrajectory
 from .robot import SimRobot
@@ -161,7 +164,7 @@ class SimArm:
         error = np.abs(measured - plan.positions[-1])
         j = int(np.argmax(error))
         if error[j] <= TRACKING_TOLERANCE:
-            self._executor.succeed()
+            self._hold(self._executor.succeed())
             return
         if (k - plan.last) * self._clock.dt >= SETTLE_TIMEOUT:
             n = self._group.joints[j]
@@ -193,7 +196,7 @@ class SimArm:
             return
         self._robot.reset_joints(self._indices, setpoint.positions, setpoint.velocities)
         self._robot.command_indices(self._indices, self._forces, setpoint.positions, setpoint.velocities)
-        self._executor.succeed_at_end()
+        self._hold(self._executor.succeed_at_end())
 
     # -- internals -----------------------------------------------------------------------------
 
@@ -204,6 +207,11 @@ class SimArm:
 
     def _unit(self, name: str) -> str:
         return "m" if name in self._prismatic else "rad"
+
+    def _hold(self, goal: Setpoint | None) -> None:
+        """After a success: give the motors the goal at rest (``goal``: the last waypoint, zero velocity), since no more setpoints follow."""
+        if goal is not None:
+            self._robot.command_indices(self._indices, self._forces, goal.positions, goal.velocities)
 
     def _fail(self, code: str, message: str, measured: FloatArray) -> None:
         """Record fault ``code``, end the action as FAILED with ``message`` and hold the ``measured`` positions (J,)."""

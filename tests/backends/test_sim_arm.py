@@ -274,3 +274,21 @@ def test_a_success_is_reported_once_and_then_the_arm_just_holds(hiro: Rig) -> No
     assert handle.status() is ActionStatus.SUCCEEDED
     assert not right.busy
     assert np.max(np.abs(right.state().positions - q1)) <= TRACKING_TOLERANCE
+
+
+def test_after_a_success_the_motors_hold_the_final_waypoint_at_rest(hiro: Rig) -> None:
+    # A trajectory usually succeeds at its last step, when the last command given was the sample
+    # before the goal with its feed-forward velocity. The arm must then be given the goal at rest:
+    # it settles on the final waypoint, not on the sample before it.
+    right = hiro.arms["right"]
+    model = hiro.robot.model
+    q1 = offset_ik(model, model.home, right.joint_names, right.tool_frame, (0.05, 0.02, -0.04))
+    handle = right.execute(smooth_move(right.joint_names, right.state().positions, q1, right.limits, scale=0.95))
+    hiro.run(handle)
+    assert handle.status() is ActionStatus.SUCCEEDED, handle.reason
+    hiro.step(round(1.0 / DT))
+    state = right.state()
+    # Measured on this move: 5.6e-6 rad off the goal (the motors' steady error under gravity) with
+    # the goal commanded at rest, 9.8e-6 rad when the motors kept the sample before the goal.
+    assert np.max(np.abs(state.positions - q1)) < 7.5e-6
+    assert np.max(np.abs(state.velocities)) < 1e-6

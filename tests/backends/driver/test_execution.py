@@ -277,7 +277,12 @@ def test_setpoints_after_the_end_are_the_goal_at_rest_until_the_driver_succeeds(
     upcoming = executor.upcoming(10)
     assert upcoming is not None
     assert upcoming.shape == (1, 2)
-    executor.succeed()
+    hold = executor.succeed()
     assert handle.status() is ActionStatus.SUCCEEDED
+    # the goal to hold: the final waypoint at rest, since no setpoint follows
+    assert hold is not None
+    np.testing.assert_array_equal(hold.positions, move.positions[-1])
+    np.testing.assert_array_equal(hold.velocities, np.zeros(2))
     assert executor.command() is None
     assert executor.upcoming(10) is None
+    assert executor.succeed() is None
