@@ -154,6 +154,8 @@ class SimOptions:
             until something comes near (:mod:`~clutterbt.backends.sim.freeze`); off by default.
         coast: take the robot's motion through free space kinematically, without physics steps,
             while the scene is at rest (:mod:`~clutterbt.backends.sim.coast`).
+        physics: the physics profile the five options above came from (``reference`` or ``fast``,
+            :mod:`~clutterbt.backends.sim.profiles`); a label: the options themselves are what runs.
     """
 
     world: World = "bin"
@@ -169,6 +171,7 @@ class SimOptions:
     early_sleep: bool = True
     freeze_far: bool = False
     coast: bool = True
+    physics: str = "reference"
 
     def as_dict(self) -> dict[str, Any]:
         """The options that are set, JSON-able."""
@@ -394,6 +397,7 @@ class SimBackend:
             "renderer": self._renderer.name,
             "robot": self.robot.model.name,
             "physics_hz": self.options.physics_hz,
+            "physics": self.options.physics,
             "early_sleeps": self._settler.forced if self._settler is not None else 0,
             "coasted_s": self._coaster.coasted_steps * self._clock.dt if self._coaster is not None else 0.0,
         }

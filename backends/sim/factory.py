@@ -20,6 +20,7 @@ solver_iterations   integer 5..200          constraint-solver iterations per phy
 early_sleep         boolean                 objects sleep once still for 0.5 s (``backends.sim.settle``); default true
 freeze_far          boolean                 objects at rest 6 cm from all that moves are static (``backends.sim.freeze``); default false
 coast               boolean                 free-space robot motion without physics steps (``backends.sim.coast``); default true
+physics             ``reference`` | ``fast``  a physics profile: a named set of the five options above (``backends.sim.profiles``); options given beside it override it; default reference
 ==================  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
@@ -33,6 +34,7 @@ from collections.abc import Mapping
 from typing import Any, cast
 
 from .backend import PHYSICS_HZ, SOLVER_ITERATIONS, RendererChoice, SimBackend, SimOptions, World
+from .profiles import expand_profile
 
 __all__ = ["OPTIONS", "TARGETS", "create", "parse_options"]
 
@@ -50,6 +52,7 @@ OPTIONS: tuple[str, ...] = (
     "early_sleep",
     "freeze_far",
     "coast",
+    "physics",
 )
 """Every option the sim backend accepts."""
 
@@ -76,6 +79,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
         raise ValueError(f"unknown option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} (accepted: {', '.join(OPTIONS)})")
+    profile, options = expand_profile(options)
     world = _choice(options, "world", ("bin", "table"), "bin")
     seed = _integer(options, "seed", 0, None, None)
     gui = _boolean(options, "gui", False)
@@ -118,6 +122,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         early_sleep=early_sleep,
         freeze_far=freeze_far,
         coast=coast,
+        physics=profile,
     )
 
 

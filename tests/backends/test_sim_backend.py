@@ -18,6 +18,7 @@ from clutterbt.backends.protocols import RobotBackend
 from clutterbt.backends.sim import backend as sim_backend
 from clutterbt.backends.sim.backend import HEAD_CAMERA, OVERHEAD_CAMERA, SimBackend, SimOptions
 from clutterbt.backends.sim.factory import create, parse_options
+from clutterbt.backends.sim.profiles import PROFILES
 from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
 from clutterbt.backends.workspace import CameraMount, Workspace, shipped_workspace
 from clutterbt.executive.backend import Backend, create_backend
@@ -94,6 +95,29 @@ def test_bad_options_are_value_errors_naming_the_option(options: dict[str, Any],
         parse_options(options)
     for word in words:
         assert word in str(info.value)
+
+
+def test_the_physics_option_names_a_profile_of_the_physics_options() -> None:
+    assert parse_options({"physics": "reference"}) == SimOptions()
+    fast = parse_options({"physics": "fast"})
+    assert fast == SimOptions(physics_hz=120.0, solver_iterations=20, freeze_far=True, coast=True, early_sleep=True, physics="fast")
+    assert {k: getattr(fast, k) for k in PROFILES["fast"]} == dict(PROFILES["fast"]), "the profile's table is what runs"
+    # options given beside the profile override it; the label stays
+    assert parse_options({"physics": " FAST ", "freeze_far": "false"}) == dataclasses.replace(fast, freeze_far=False)
+    with pytest.raises(ValueError, match="option physics must be one of reference, fast, got 'quick'"):
+        parse_options({"physics": "quick"})
+
+
+def test_a_fast_backend_generates_its_scene_and_steps_under_the_fast_contact_model() -> None:
+    with create({"world": "bin", "seed": 3, "n_blocks": 6, "physics": "fast"}) as backend:
+        engine = p.getPhysicsEngineParameters(physicsClientId=backend.client_id)
+        assert engine["fixedTimeStep"] == pytest.approx(1.0 / 120.0)
+        assert engine["numSolverIterations"] == 20
+        assert backend.info()["physics"] == "fast"
+        assert backend.info()["options"]["freeze_far"] is True
+        assert backend.scene.settled, "the pile settles at 120 Hz too"
+        backend.advance(0.5)
+        assert backend.now() == pytest.approx(0.5)
 
 
 def test_gui_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
