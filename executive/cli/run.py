@@ -24,6 +24,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend-opt", action="append", metavar="KEY=VALUE", help="backend option (repeatable)")
     parser.add_argument("--seed", type=int, help="seed passed to the backend (scene generation, noise)")
     parser.add_argument("--gui", action="store_true", help="ask the backend for a window (sim: pybullet GUI)")
+    parser.add_argument(
+        "--physics",
+        metavar="PROFILE",
+        help="the backend's physics profile, passed to it as its option physics (sim: reference, the default, or fast; see docs/backends.md)",
+    )
     parser.add_argument("--clock", choices=("wall", "virtual"), default="wall", help="clock for runs without a backend (default: wall)")
     parser.add_argument("--tick-period", type=positive_float, help=f"seconds between ticks (default: the tree's, else {DEFAULT_TICK_PERIOD})")
     parser.add_argument("--max-duration", type=positive_float, help="stop after this many seconds of the run's clock")
@@ -50,9 +55,11 @@ def run(args: argparse.Namespace) -> int:
         options["seed"] = args.seed
     if args.gui:
         options["gui"] = True
+    if args.physics is not None:
+        options["physics"] = args.physics
     backend = args.backend or loaded.resolved.run.backend
-    if backend is None and (args.backend_opt or args.gui):
-        raise UsageError("--backend-opt/--gui need a backend: give --backend NAME")
+    if backend is None and (args.backend_opt or args.gui or args.physics is not None):
+        raise UsageError("--backend-opt/--gui/--physics need a backend: give --backend NAME")
     if backend is None:
         options.pop("seed", None)  # a run without a backend has nothing to seed; the summary says so
     out = args.out or default_out_dir(loaded.name)
