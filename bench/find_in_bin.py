@@ -46,13 +46,20 @@ import random
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any, Literal, TypeAlias
 
-from clutterbt.executive.bench.base import BenchResult, available_cpus, median, progress_bar
+from clutterbt.executive.bench.base import BenchResult, median, progress_bar
+from clutterbt.executive.bench.executor import (
+    ExecutorConfig,
+    TaskResult,
+    add_executor_arguments,
+    cluster_cpus,
+    executor_from_args,
+    run_tasks,
+    throughput,
+)
 from clutterbt.executive.errors import UsageError
 from rich.table import Table
 
@@ -60,7 +67,9 @@ __all__ = [
     "BENCHMARK",
     "GOALS",
     "PAPER",
+    "PHYSICS_PROFILES",
     "STAGES",
+    "Collected",
     "Config",
     "EpisodeRecord",
     "EpisodeTask",
@@ -215,6 +224,11 @@ class EpisodeRecord:
             for a block, None for nothing (tells a wrong verification from a search that gave up).
         coasted_s: sim time the robot moved through free space without physics steps, s
             (:mod:`clutterbt.backends.sim.coast`).
+        physics: the sim's physics profile (``reference`` or ``fast``, :mod:`clutterbt.backends.sim.profiles`).
+        attempts: how many times the episode ran (2: its worker died once and it ran again).
+        peak_rss_mb: the peak resident memory of the worker process that ran it, MiB (set by the scheduler).
+        cpu_s: the CPU time the worker process spent in the run, s (all its threads; on a shared
+            machine the wall time also holds the time other processes had the cores).
     """
 
     seed: int
@@ -228,6 +242,10 @@ class EpisodeRecord:
     stages_s: dict[str, float] = field(default_factory=dict)
     held: dict[str, Any] | None = None
     coasted_s: float = 0.0
+    physics: str = "reference"
+    attempts: int = 1
+    peak_rss_mb: float | None = None
+    cpu_s: float = 0.0
 
     @property
     def success(self) -> bool:
@@ -239,6 +257,8 @@ class EpisodeRecord:
         out = asdict(self)
         del out["stages_s"]
         out["sim_s"], out["wall_s"], out["coasted_s"] = round(self.sim_s, 3), round(self.wall_s, 3), round(self.coasted_s, 3)
+        out["peak_rss_mb"] = round(self.peak_rss_mb, 1) if self.peak_rss_mb is not None else None
+        out["cpu_s"] = round(self.cpu_s, 3)
         return out
 
 
@@ -282,18 +302,25 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
 
     ``mean_sweeps``, ``mean_actions`` and ``mean_sim_time_s`` are over the successful episodes (as
     the paper's averages exclude failed rounds); ``all_episodes`` has the same means over every
-    episode. ``stages`` is each stage's share of the summed wall time. ``realtime_factor`` is the
-    median of sim time / wall time per episode; ``coasted_share`` the share of the summed sim time
+    episode. ``stages`` is each stage's share of the summed wall time. ``realtime_median`` is the
+    median of sim time / wall time per episode (``realtime_factor``: the same, its older name),
+    ``realtime_cpu_median`` the same over the worker's CPU time (what a core of its own would give);
+    ``worker_peak_rss_mb`` the largest peak memory of a worker; ``coasted_share`` the share of the summed sim time
     the robot coasted (free-space motion without physics steps); ``failures`` counts the failed
     episodes by :func:`failure_kind`.
     """
     n = len(records)
     wins = [r for r in records if r.success]
     low, high = wilson_interval(len(wins), n)
-    total_wall = sum(r.wall_s for r in records)
     total_sim = sum(r.sim_s for r in records)
-    stages = {s: round(sum(r.stages_s.get(s, 0.0) for r in records) / total_wall, 4) if total_wall > 0 else None for s in STAGES}
+    # over the records that carry a split (a record read back from a file written before it was kept may not)
+    staged = [r for r in records if r.stages_s]
+    staged_wall = sum(r.wall_s for r in staged)
+    stages = {s: round(sum(r.stages_s.get(s, 0.0) for r in staged) / staged_wall, 4) if staged_wall > 0 else None for s in STAGES}
     factors = [r.sim_s / r.wall_s for r in records if r.wall_s > 0]
+    peaks = [r.peak_rss_mb for r in records if r.peak_rss_mb is not None]
+    realtime = round(median(factors), 4) if factors else None
+    cpu_factors = [r.sim_s / r.cpu_s for r in records if r.cpu_s > 0]
     return {
         "episodes_run": n,
         "successes": len(wins),
@@ -309,7 +336,11 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
             "mean_sim_time_s": _mean([r.sim_s for r in records]),
         },
         "wall_s_per_episode": _mean([r.wall_s for r in records]),
-        "realtime_factor": round(median(factors), 4) if factors else None,
+        "realtime_median": realtime,
+        "realtime_factor": realtime,
+        "realtime_cpu_median": round(median(cpu_factors), 4) if cpu_factors else None,
+        "worker_peak_rss_mb": round(max(peaks), 1) if peaks else None,
+        "retried": [r.seed for r in records if r.attempts > 1],
         "coasted_share": round(sum(r.coasted_s for r in records) / total_sim, 4) if total_sim > 0 else None,
         "failures": dict(Counter(kind for r in records if (kind := failure_kind(r)) is not None).most_common()),
         "stages": stages,
@@ -429,7 +460,9 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
             runner = Runner(build_tree(loaded), backend=backend, settings=settings)
             start_sim = backend.now()
             start_wall = time.perf_counter()
+            start_cpu = time.process_time()
             result = runner.run()
+            cpu_s = time.process_time() - start_cpu
             stages = stage_split(result.timing, time.perf_counter() - start_wall)
             storage = py_trees.blackboard.Blackboard.storage
             held_body = backend.suction_attached()
@@ -454,6 +487,8 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 if held_object is not None and held_object.kind == "block"
                 else None,
                 coasted_s=float(backend.info().get("coasted_s", 0.0)),
+                physics=str(backend.info().get("physics", "reference")),
+                cpu_s=float(cpu_s),
             )
     finally:
         backend.close()
@@ -462,66 +497,118 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
 # -- scheduling ------------------------------------------------------------------------------
 
 
+@dataclass
+class Collected:
+    """What :func:`collect` gathered.
+
+    Attributes:
+        records: the episodes by policy name, in seed order.
+        used: the seeds every policy ran.
+        skipped: the seeds without a target to choose (``--hidden-target``).
+        lost: episodes whose worker died on every attempt: ``{"seed", "policy", "reason"}`` (not in ``records``).
+        elapsed_s: the wall time of the whole collection, s.
+        cores: the cores the episodes ran on at once (local workers, or the Ray cluster's CPUs).
+    """
+
+    records: dict[str, list[EpisodeRecord]]
+    used: list[int]
+    skipped: list[int]
+    lost: list[dict[str, Any]] = field(default_factory=list)
+    elapsed_s: float = 0.0
+    cores: int = 1
+
+    def throughput(self) -> dict[str, Any]:
+        """``episodes_per_hour_per_core`` (episodes finished / wall hours / cores) and ``worker_peak_rss_mb`` (the largest of any episode)."""
+        done = [r for rs in self.records.values() for r in rs]
+        peaks = [r.peak_rss_mb for r in done if r.peak_rss_mb is not None]
+        rate = throughput(len(done), self.elapsed_s, self.cores)
+        return {
+            "episodes_per_hour_per_core": round(rate, 2) if rate is not None else None,
+            "worker_peak_rss_mb": round(max(peaks), 1) if peaks else None,
+            "cores": self.cores,
+            "retried": [{"seed": r.seed, "policy": name, "attempts": r.attempts} for name, rs in self.records.items() for r in rs if r.attempts > 1],
+            "lost": self.lost,
+        }
+
+
 def collect(
     configs: Sequence[Config],
     seed: int,
     episodes: int,
-    workers: int,
+    executor: ExecutorConfig | int = 1,
     max_sim_s: float | None = None,
     keep_dir: str | None = None,
     episode: Callable[[EpisodeTask], EpisodeRecord | None] = run_episode,
     sim_options: tuple[tuple[str, str], ...] = (),
-) -> tuple[dict[str, list[EpisodeRecord]], list[int], list[int]]:
-    """Run every policy on the first ``episodes`` usable seeds from ``seed``; (records by policy, seeds used, seeds skipped).
+    on_record: Callable[[EpisodeRecord, Config], None] | None = None,
+) -> Collected:
+    """Run every policy on the first ``episodes`` usable seeds from ``seed`` on ``executor`` (an int: that many local workers).
 
     Every policy runs on the same seeds (so the same targets). A seed is skipped when it has no
     target to choose (``--hidden-target`` and no hidden block); skipped seeds are replaced by the
     next ones, round by round, until enough are used or the seed budget is spent. Records are in
-    seed order whatever the workers' finishing order, so a run is reproducible.
+    seed order whatever the workers' finishing order, so a run is reproducible. Each finished
+    episode is passed to ``on_record`` as it comes (with its policy). An episode whose worker died
+    is run again once (:mod:`clutterbt.executive.bench.executor`); one lost twice is listed in
+    :attr:`Collected.lost`.
     """
+    config = executor if isinstance(executor, ExecutorConfig) else ExecutorConfig(workers=max(1, executor))
     hidden = any(c.hidden_target for c in configs)
     budget = episodes * (SEED_BUDGET_PER_EPISODE if hidden else 1)
     by_seed: dict[int, dict[str, EpisodeRecord | None]] = {}
+    lost: list[dict[str, Any]] = []
     used: list[int] = []
     skipped: list[int] = []
     next_seed = seed
-    # One process per episode (max_tasks_per_child=1): a fresh pybullet client and EGL renderer each
-    # time, and no state (blackboard, planner caches) carried between episodes.
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), max_tasks_per_child=1) if workers > 1 else None
-    try:
-        with progress_bar(
-            f"find-in-bin: {len(configs)} polic{'y' if len(configs) == 1 else 'ies'} x {episodes} episodes", episodes * len(configs)
-        ) as advance:
-            while len(used) < episodes and next_seed < seed + budget:
-                wanted = min(episodes - len(used), seed + budget - next_seed)
-                seeds = list(range(next_seed, next_seed + wanted))
-                next_seed += wanted
-                tasks = [EpisodeTask(c, s, max_sim_s, keep_dir, sim_options) for s in seeds for c in configs]
-                for task, record in _run_tasks(tasks, pool, episode):
-                    by_seed.setdefault(task.seed, {})[task.config.name] = record
-                    if record is not None:
-                        advance(1)
-                for s in seeds:
-                    # The target depends on the seed and the hidden flag only: all policies agree.
-                    (used if all(r is not None for r in by_seed[s].values()) else skipped).append(s)
-    finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
-    records = {c.name: [r for s in used if (r := by_seed[s][c.name]) is not None] for c in configs}
-    return records, used, skipped
+    start = time.perf_counter()
+    with progress_bar(
+        f"find-in-bin: {len(configs)} polic{'y' if len(configs) == 1 else 'ies'} x {episodes} episodes", episodes * len(configs)
+    ) as advance:
+        while len(used) < episodes and next_seed < seed + budget:
+            wanted = min(episodes - len(used), seed + budget - next_seed)
+            seeds = list(range(next_seed, next_seed + wanted))
+            next_seed += wanted
+            tasks = [EpisodeTask(c, s, max_sim_s, keep_dir, sim_options) for s in seeds for c in configs]
+            for task, record in _run_tasks(tasks, config, episode, lost):
+                by_seed.setdefault(task.seed, {})[task.config.name] = record
+                if record is not None:
+                    advance(1)
+                    if on_record is not None:
+                        on_record(record, task.config)
+            lost_seeds = {entry["seed"] for entry in lost}
+            for s in seeds:
+                # The target depends on the seed and the hidden flag only: all policies agree. A lost
+                # episode keeps its seed used (the other policies ran it); its policy has one record less.
+                results = by_seed.get(s, {})
+                (used if s in lost_seeds or all(r is not None for r in results.values()) else skipped).append(s)
+    cores = cluster_cpus(config)
+    records = {c.name: [r for s in used if (r := by_seed.get(s, {}).get(c.name)) is not None] for c in configs}
+    return Collected(records, used, skipped, lost, time.perf_counter() - start, cores)
 
 
 def _run_tasks(
-    tasks: Sequence[EpisodeTask], pool: ProcessPoolExecutor | None, episode: Callable[[EpisodeTask], EpisodeRecord | None]
+    tasks: Sequence[EpisodeTask],
+    executor: ExecutorConfig,
+    episode: Callable[[EpisodeTask], EpisodeRecord | None],
+    lost: list[dict[str, Any]],
 ) -> Iterator[tuple[EpisodeTask, EpisodeRecord | None]]:
-    """Each task's record as it finishes: in ``pool`` (one episode per process task), else here."""
-    if pool is None:
-        for task in tasks:
-            yield task, episode(task)
-        return
-    futures: dict[Future[EpisodeRecord | None], EpisodeTask] = {pool.submit(episode, task): task for task in tasks}
-    for future in as_completed(futures):
-        yield futures[future], future.result()
+    """Each task's record as it finishes, with its worker's peak memory and attempts; a lost task is appended to ``lost``."""
+    for result in run_tasks(episode, tasks, executor):
+        task = tasks[result.index]
+        if result.lost is not None:
+            lost.append({"seed": task.seed, "policy": task.config.name, "reason": result.lost})
+            continue
+        yield task, _with_run(result)
+
+
+def _with_run(result: TaskResult[EpisodeRecord | None]) -> EpisodeRecord | None:
+    """The record of a finished task, with the attempts and the worker's peak memory the executor measured."""
+    record = result.value
+    if record is None:
+        return None
+    record.attempts = result.attempts
+    record.peak_rss_mb = result.peak_rss_mb
+    return record
 
 
 # -- the benchmark ---------------------------------------------------------------------------
@@ -591,9 +678,8 @@ class FindInBinBench:
         parser.add_argument("--criterion", type=int, choices=(1, 2), default=2, help="sweep criterion of the proposed policy (default 2)")
         parser.add_argument("--threshold", type=float, default=0.9, help="least P(target) to lift it (default 0.9)")
         parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (default 10; each takes 1-3 min of wall time)")
-        parser.add_argument(
-            "--workers", type=int, default=None, help="worker processes, one episode per task (default: the CPUs; 1: in this process)"
-        )
+        add_executor_arguments(parser)
+        add_physics_argument(parser)
         parser.add_argument(
             "--hidden-target", action="store_true", help="choose the target among blocks the head camera sees nothing of at the start"
         )
@@ -617,22 +703,24 @@ class FindInBinBench:
             raise UsageError(f"--episodes {args.episodes}: expected at least 1")
         if args.max_sim_s is not None and not args.max_sim_s > 0:
             raise UsageError(f"--max-sim-s {args.max_sim_s:g}: expected a positive number of seconds")
-        workers = max(1, args.workers if args.workers is not None else available_cpus())
+        executor = executor_from_args(args)
         configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target)
         keep = str(args.keep_runs) if args.keep_runs is not None else None
-        sim_options = _sim_options(args.sim_opt)
-        start = time.perf_counter()
-        records, used, skipped = collect(configs, args.seed, args.episodes, workers, args.max_sim_s, keep, sim_options=sim_options)
-        elapsed = time.perf_counter() - start
-        policies = {c.name: {**aggregate(records[c.name]), "config": _config_json(c)} for c in configs}
+        sim_options = physics_options(args.physics, _sim_options(args.sim_opt))
+        collected = collect(configs, args.seed, args.episodes, executor, args.max_sim_s, keep, sim_options=sim_options)
+        used, skipped, elapsed = collected.used, collected.skipped, collected.elapsed_s
+        policies = {c.name: {**aggregate(collected.records[c.name]), "config": _config_json(c)} for c in configs}
         figures: dict[str, Any] = {
             "table": args.table,
             "episodes_wanted": args.episodes,
             "seeds_used": used,
             "seeds_skipped": skipped,
             "max_sim_s": args.max_sim_s,
+            "physics": args.physics,
             "sim_options": dict(sim_options),
-            "workers": workers,
+            "workers": executor.workers if executor.kind == "local" else None,
+            "executor": executor.describe(),
+            **collected.throughput(),
             "policies": policies,
             "paper": {c.name: asdict(PAPER[c.paper]) for c in configs if c.paper is not None},
             "goals": GOALS,
@@ -643,7 +731,8 @@ class FindInBinBench:
         notes = [
             f"seeds {', '.join(map(str, used)) or 'none'}"
             + (f"; skipped (no hidden block): {len(skipped)}" if skipped else "")
-            + f"; {workers} worker(s), {elapsed:.0f} s.",
+            + f"; {_where(executor, collected.cores)}, {elapsed:.0f} s, physics {args.physics}.",
+            run_notes(collected),
             "success: the suction holds a block of the target's model and colour at the end (sim oracle). "
             "sweeps, actions, sim time: means over successful episodes (the paper excludes failed rounds); "
             "sim time = the paper's execution time. stages: shares of the run's wall time.",
@@ -653,6 +742,47 @@ class FindInBinBench:
         if len(used) < args.episodes:
             notes.append(f"only {len(used)} of {args.episodes} episodes: the seed budget ran out (too few scenes with a hidden block)")
         return BenchResult(figures, _table(configs, policies, title), notes)
+
+
+PHYSICS_PROFILES: tuple[str, ...] = ("reference", "fast")
+"""The sim's physics profiles (:mod:`clutterbt.backends.sim.profiles`; a test checks they agree)."""
+DEFAULT_PHYSICS = "reference"
+"""The episode benchmarks' default profile (``--physics``): see docs/benchmarks.md, physics-profile."""
+
+
+def add_physics_argument(parser: argparse.ArgumentParser) -> None:
+    """``--physics reference|fast``: the sim's physics profile for every episode (sim option ``physics``)."""
+    parser.add_argument(
+        "--physics",
+        choices=PHYSICS_PROFILES,
+        default=DEFAULT_PHYSICS,
+        help=f"the sim's physics profile for every episode (default {DEFAULT_PHYSICS}; docs/backends.md, physics profiles)",
+    )
+
+
+def physics_options(profile: str, sim_options: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+    """``sim_options`` with the sim option ``physics`` set to ``profile`` first (a ``--sim-opt`` given beside it overrides the profile's)."""
+    if any(key == "physics" for key, _ in sim_options):
+        raise UsageError("--sim-opt physics: use --physics")
+    return (("physics", profile), *sim_options)
+
+
+def _where(executor: ExecutorConfig, cores: int) -> str:
+    if executor.kind == "ray":
+        return f"Ray cluster at {executor.ray_address or 'a local instance'} ({cores} CPUs)"
+    return f"{executor.workers} worker(s)"
+
+
+def run_notes(collected: Collected) -> str:
+    """One line: throughput, the largest worker's memory, retried and lost episodes."""
+    figures = collected.throughput()
+    rate, peak = figures["episodes_per_hour_per_core"], figures["worker_peak_rss_mb"]
+    line = f"throughput {rate if rate is not None else '-'} episodes/h/core on {figures['cores']} core(s); worker peak memory {peak or '-'} MiB"
+    if figures["retried"]:
+        line += "; retried after a worker died: " + ", ".join(f"{r['policy']} seed {r['seed']}" for r in figures["retried"])
+    if figures["lost"]:
+        line += "; LOST (worker died twice): " + ", ".join(f"{r['policy']} seed {r['seed']}" for r in figures["lost"])
+    return line
 
 
 def _sim_options(items: Sequence[str]) -> tuple[tuple[str, str], ...]:

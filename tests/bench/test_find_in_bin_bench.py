@@ -77,7 +77,23 @@ def test_aggregate_means_over_successes_and_shares_over_wall() -> None:
     assert figures["stages"] == {"perception": 0.5, "planning": 0.25, "physics": 0.25, "executive": 0.0}
     assert figures["coasted_share"] == 0.25
     assert [e["seed"] for e in figures["episodes"]] == [0, 1, 2]
-    assert set(figures["episodes"][0]) == {"seed", "target", "outcome", "reason", "sweeps", "lifts", "sim_s", "wall_s", "held", "coasted_s"}
+    assert figures["realtime_median"] == figures["realtime_factor"] == 2.0
+    assert set(figures["episodes"][0]) == {
+        "seed",
+        "target",
+        "outcome",
+        "reason",
+        "sweeps",
+        "lifts",
+        "sim_s",
+        "wall_s",
+        "held",
+        "coasted_s",
+        "physics",
+        "attempts",
+        "peak_rss_mb",
+        "cpu_s",
+    }
 
 
 def test_aggregate_of_no_success_has_no_means() -> None:
@@ -158,18 +174,27 @@ def test_collect_skips_seeds_without_a_target_and_keeps_seed_order() -> None:
         return _record(task.seed, "success", task.config.criterion, 1, 10.0, 1.0)
 
     configs = configs_for("II")
-    records, used, skipped = collect(configs, 4, 3, 1, episode=fake)
-    assert used == [4, 6, 8]
-    assert skipped == [5, 7]
+    seen: list[tuple[int, str]] = []
+    collected = collect(configs, 4, 3, 1, episode=fake, on_record=lambda r, c: seen.append((r.seed, c.name)))
+    records = collected.records
+    assert collected.used == [4, 6, 8]
+    assert collected.skipped == [5, 7]
     assert [r.seed for r in records["criterion1"]] == [4, 6, 8]
     assert [r.sweeps for r in records["criterion2"]] == [2, 2, 2]
+    assert sorted(seen) == sorted((s, c.name) for s in (4, 6, 8) for c in configs), "every record streamed as it came"
+    assert collected.cores == 1
+    figures = collected.throughput()
+    assert figures["retried"] == []
+    assert figures["lost"] == []
+    assert figures["episodes_per_hour_per_core"] > 0
+    assert all(r.peak_rss_mb is not None for r in records["criterion1"]), "the executor measured each worker's peak memory"
 
 
 def test_bad_options_are_usage_errors() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seed", type=int, default=0)
     BENCHMARK.configure(parser)
-    for argv in (["--threshold", "1.5"], ["--episodes", "0"], ["--max-sim-s", "0"]):
+    for argv in (["--threshold", "1.5"], ["--episodes", "0"], ["--max-sim-s", "0"], ["--workers", "0"], ["--sim-opt", "physics=fast"]):
         with pytest.raises(UsageError):
             BENCHMARK.run(parser.parse_args(argv))
 
@@ -195,10 +220,17 @@ def test_smoke_run_records_the_episode(tmp_path: Path) -> None:
         "mean_sim_time_s",
         "wall_s_per_episode",
         "realtime_factor",
+        "realtime_median",
+        "realtime_cpu_median",
+        "worker_peak_rss_mb",
         "coasted_share",
         "stages",
     ):
         assert key in policy
+    assert figures["physics"] == "reference"
+    assert figures["executor"] == {"kind": "local", "workers": 1, "ray_address": None, "retries": 1}
+    assert figures["episodes_per_hour_per_core"] > 0
+    assert figures["worker_peak_rss_mb"] > 100
     assert set(policy["stages"]) == set(STAGES)
     assert sum(policy["stages"].values()) == pytest.approx(1.0, abs=1e-3)
     (episode,) = policy["episodes"]
@@ -206,6 +238,9 @@ def test_smoke_run_records_the_episode(tmp_path: Path) -> None:
     assert episode["outcome"] == "failure"
     assert episode["reason"].startswith("TIMEOUT")
     assert episode["sim_s"] == pytest.approx(2.0, abs=0.1)
+    assert episode["physics"] == "reference"
+    assert episode["attempts"] == 1
+    assert episode["cpu_s"] > 0
     assert set(episode["target"]) == {"model", "colour"}
     assert (tmp_path / "proposed-seed0" / "report.html").is_file()
     summary = json.loads((tmp_path / "proposed-seed0" / "summary.json").read_text(encoding="utf-8"))
@@ -242,3 +277,12 @@ def test_failures_are_told_apart_by_how_the_tree_ended() -> None:
     assert set(FAILURE_KINDS) == {"wrong_block", "sweeps_used_up", "lifts_used_up", "gave_up", "timeout", "other"}
     figures = aggregate([failed("TIMEOUT: x"), failed("TIMEOUT: y"), failed("SUCCESS: z")])
     assert figures["failures"] == {"timeout": 2, "wrong_block": 1}
+
+
+def test_the_physics_profiles_are_the_sims() -> None:
+    from clutterbt.backends.sim.profiles import PROFILES
+
+    assert tuple(PROFILES) == fib.PHYSICS_PROFILES
+    assert fib.physics_options("fast", (("freeze_far", "false"),)) == (("physics", "fast"), ("freeze_far", "false"))
+    with pytest.raises(UsageError, match="use --physics"):
+        fib.physics_options("fast", (("physics", "reference"),))
