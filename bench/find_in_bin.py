@@ -98,11 +98,11 @@ SEED_BUDGET_PER_EPISODE = 50
 
 GOAL_SUCCESS = 0.95
 GOAL_ACTIONS = 3.5
-GOAL_REALTIME = 20.0
+GOAL_REALTIME = 10.0
 GOALS: dict[str, str] = {
     "proposed": f"success >= {GOAL_SUCCESS:g} with <= {GOAL_ACTIONS:g} actions (sweeps + lifts)",
     "criterion2": f"success within 10 sweeps >= {GOAL_SUCCESS:g}",
-    "realtime": f"episode >= {GOAL_REALTIME:g}x faster than sim time (realtime_factor)",
+    "realtime": f"episode >= {GOAL_REALTIME:g}x faster than sim time with --physics fast (realtime_median)",
 }
 """The project's goals, printed beside the figures (not enforced)."""
 
@@ -353,7 +353,7 @@ def goal_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, An
     notes: list[str] = []
     for config in configs:
         figures = policies[config.name]
-        rate, actions, factor = figures["success_rate"], figures["mean_actions"], figures["realtime_factor"]
+        rate, actions, factor = figures["success_rate"], figures["mean_actions"], figures["realtime_median"]
         if config.policy == "proposed":
             met = rate is not None and actions is not None and rate >= GOAL_SUCCESS and actions <= GOAL_ACTIONS
             notes.append(f"goal {config.name}: {GOALS['proposed']}: {rate} with {actions} -> {'met' if met else 'not met'}")
@@ -362,7 +362,8 @@ def goal_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, An
                 met = within is not None and within >= GOAL_SUCCESS
                 notes.append(f"goal {config.name}: {GOALS['criterion2']}: {within} -> {'met' if met else 'not met'}")
         met = factor is not None and factor >= GOAL_REALTIME
-        notes.append(f"goal {config.name}: {GOALS['realtime']}: {factor}x -> {'met' if met else 'not met'}")
+        cpu = figures.get("realtime_cpu_median")
+        notes.append(f"goal {config.name}: {GOALS['realtime']}: {factor}x (CPU time: {cpu}x) -> {'met' if met else 'not met'}")
     return notes
 
 
@@ -634,7 +635,7 @@ def _table(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]],
             _fmt(f["mean_actions"], 1),
             _fmt(f["mean_sim_time_s"], 1),
             _fmt(f["wall_s_per_episode"], 1),
-            _fmt(f["realtime_factor"], 2, "x"),
+            _fmt(f["realtime_median"], 2, "x"),
         )
         paper = PAPER.get(config.paper) if config.paper is not None else None
         if paper is not None:

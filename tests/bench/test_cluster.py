@@ -86,3 +86,13 @@ def test_an_episode_whose_local_worker_is_killed_is_run_again(tmp_path: Path) ->
     assert expected is not None
     assert results[0].value is not None
     assert _outcome(results[0].value) == _outcome(expected)
+
+
+def test_the_documented_cluster_config_installs_the_cluster_extra_and_starts_ray() -> None:
+    import yaml
+
+    config = yaml.safe_load((REPO / "docs" / "ray-cluster.yaml").read_text(encoding="utf-8"))
+    assert {"cluster_name", "provider", "auth", "setup_commands", "head_start_ray_commands", "worker_start_ray_commands"} <= set(config)
+    assert any(".[cluster]" in command and "make venv" in command for command in config["setup_commands"])
+    assert any("ray start --head" in command for command in config["head_start_ray_commands"])
+    assert all("--address=$RAY_HEAD_IP:6379" in c for c in config["worker_start_ray_commands"] if "ray start" in c)
