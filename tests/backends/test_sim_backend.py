@@ -6,8 +6,12 @@ Backends are shared per module where a test does not disturb them (launching one
 from __future__ import annotations
 
 import dataclasses
+import json
+import subprocess
+import sys
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -118,6 +122,31 @@ def test_a_fast_backend_generates_its_scene_and_steps_under_the_fast_contact_mod
         assert backend.scene.settled, "the pile settles at 120 Hz too"
         backend.advance(0.5)
         assert backend.now() == pytest.approx(0.5)
+
+
+def test_clutterbt_run_passes_physics_to_the_backend(tmp_path: Path) -> None:
+    argv = ["run", "demo", "--backend", "sim", "--backend-opt", "n_blocks=7", "--physics", "fast", "--max-duration", "0.2"]
+    done = subprocess.run(
+        [sys.executable, "-m", "clutterbt.executive.cli.main", *argv, "--no-render", "--quiet", "--out", str(tmp_path / "run")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode in (0, 1), done.stderr
+    backend = json.loads((tmp_path / "run" / "summary.json").read_text(encoding="utf-8"))["backend"]
+    assert backend["physics"] == "fast"
+    assert backend["physics_hz"] == 120.0
+    bad = subprocess.run(
+        [sys.executable, "-m", "clutterbt.executive.cli.main", "run", "demo", "--backend", "sim", "--physics", "quick"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+        cwd=tmp_path,
+    )
+    assert bad.returncode == 2
+    assert "backend 'sim': option physics must be one of reference, fast, got 'quick'" in bad.stderr
 
 
 def test_gui_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:

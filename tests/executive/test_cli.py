@@ -172,6 +172,13 @@ def test_run_with_a_bad_set_exits_2(tmp_path: Path, assignment: str, message: st
     assert not (tmp_path / "runs").exists()
 
 
+def test_run_with_physics_but_no_backend_exits_2(tmp_path: Path) -> None:
+    # --physics is a backend option the executive passes through without reading it: it needs a backend
+    done = clutterbt("run", "demo", "--clock", "virtual", "--physics", "fast", cwd=tmp_path)
+    assert_usage_error(done)
+    assert "--backend-opt/--gui/--physics need a backend" in done.stderr
+
+
 def test_run_with_a_mock_replacing_a_node_makes_demo_fail_with_exit_1(tmp_path: Path) -> None:
     done = clutterbt("run", "demo", "--clock", "virtual", "--mock", "/Demo/Greet=FAILURE", "--out", "out", cwd=tmp_path)
     assert done.returncode == 1
