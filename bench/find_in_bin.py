@@ -10,9 +10,11 @@ the target's model and colour). The tree itself never sees the oracle: it gets t
 An episode: the bin scene of a seed (``create({"world": "bin", "seed": s})``), the target chosen,
 then the tree ``find_in_bin`` (policy ``proposed``) or ``find_in_bin_simple`` (policy ``simple``)
 run on that backend by the executive's :class:`~clutterbt.executive.running.runner.Runner` until it ends
-or ``--max-sim-s`` of sim time pass. Each episode runs in its own spawned worker process task (one
-pybullet client and one EGL renderer per process); with ``--workers 1`` episodes run in this
-process (the tests do that).
+or ``--max-sim-s`` of sim time pass. Each episode is one task of the benchmark executor
+(:mod:`clutterbt.executive.bench.executor`): a spawned local worker process per episode (one
+pybullet client and one EGL renderer per process), or a Ray task on a cluster (``--executor ray``);
+with ``--workers 1`` episodes run in this process (the tests do that). ``--physics`` picks the
+sim's physics profile (:mod:`clutterbt.backends.sim.profiles`).
 
 Per episode the worker splits the wall time of the run by stage, from the per-node timing the
 runner records in every run (``RunResult.timing``, the same figures as ``summary.json``'s

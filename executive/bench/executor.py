@@ -234,6 +234,10 @@ def _run_local(fn: Callable[[T], R], tasks: Sequence[T], config: ExecutorConfig)
 # -- Ray -----------------------------------------------------------------------------------------
 
 
+RAY_DEATHS: tuple[str, ...] = ("WorkerCrashedError", "NodeDiedError", "LocalRayletDiedError", "OutOfMemoryError")
+"""The ``ray.exceptions`` that mean the task's worker (or its node) died, as opposed to ``fn`` raising."""
+
+
 def _ray() -> Any:
     """The ``ray`` module, or a usage error saying how to install it."""
     try:
@@ -267,7 +271,7 @@ def _run_ray(fn: Callable[[T], R], tasks: Sequence[T], config: ExecutorConfig) -
     _connect(ray, config)
     # Ray's own retries are off: this loop retries, so that it can say which tasks needed it.
     remote = ray.remote(num_cpus=1, max_calls=1, max_retries=0)(_ray_task)
-    deaths = (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError, ray.exceptions.LocalRayletDiedError)
+    deaths = tuple(getattr(ray.exceptions, name) for name in RAY_DEATHS if hasattr(ray.exceptions, name))
     fn_ref = ray.put(fn)
     refs: dict[Any, tuple[int, int]] = {}
     for index, task in enumerate(tasks):
