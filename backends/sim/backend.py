@@ -174,6 +174,8 @@ class SimOptions:
             their frames report the nominal pose. None: the cameras are where the workspace says.
         calibration: a calibration file (:mod:`clutterbt.backends.calibration`): its camera's frames
             carry its ``T_world_camera``. None: the frames carry the nominal pose.
+        physics: the physics profile physics_hz, solver_iterations, early_sleep, freeze_far and coast came from (``reference`` or ``fast``,
+            :mod:`~clutterbt.backends.sim.profiles`); a label: the options themselves are what runs.
     """
 
     world: World = "bin"
@@ -192,6 +194,7 @@ class SimOptions:
     calibration_target: bool | None = None
     camera_offset: tuple[float, float, float, float, float, float] | None = None
     calibration: str | None = None
+    physics: str = "reference"
 
     def as_dict(self) -> dict[str, Any]:
         """The options that are set, JSON-able."""
@@ -432,6 +435,7 @@ class SimBackend:
             "renderer": self._renderer.name,
             "robot": self.robot.model.name,
             "physics_hz": self.options.physics_hz,
+            "physics": self.options.physics,
             "early_sleeps": self._settler.forced if self._settler is not None else 0,
             "coasted_s": self._coaster.coasted_steps * self._clock.dt if self._coaster is not None else 0.0,
         }

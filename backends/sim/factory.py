@@ -23,6 +23,7 @@ coast               boolean                 free-space robot motion without phys
 calibration_target  boolean                 table world: the calibration plate on the arm's tool, visual only (``backends.sim.calibration_plate``); default false
 camera_offset       6 numbers               the fixed cameras mounted off their nominal pose: x, y, z mm and a rotation vector rx, ry, rz degrees, in the nominal optical frame (``x,y,z,rx,ry,rz`` or a list); frames report the nominal pose; default none
 calibration         path                    a calibration file (``backends.calibration``): its camera's frames carry its ``T_world_camera``; default none
+physics             ``reference`` | ``fast``  a physics profile: a named set of physics_hz, solver_iterations, early_sleep, freeze_far and coast (``backends.sim.profiles``); options given beside it override it; default reference
 ==================  ======================  =====================================================
 
 Anything else, or a bad value, is a ``ValueError`` naming the option and what it accepts (the
@@ -36,6 +37,7 @@ from collections.abc import Mapping
 from typing import Any, cast
 
 from .backend import PHYSICS_HZ, SOLVER_ITERATIONS, RendererChoice, SimBackend, SimOptions, World
+from .profiles import expand_profile
 
 __all__ = ["OPTIONS", "TARGETS", "create", "parse_options"]
 
@@ -56,6 +58,7 @@ OPTIONS: tuple[str, ...] = (
     "calibration_target",
     "camera_offset",
     "calibration",
+    "physics",
 )
 """Every option the sim backend accepts."""
 
@@ -85,6 +88,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
         raise ValueError(f"unknown option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} (accepted: {', '.join(OPTIONS)})")
+    profile, options = expand_profile(options)
     world = _choice(options, "world", ("bin", "table"), "bin")
     seed = _integer(options, "seed", 0, None, None)
     gui = _boolean(options, "gui", False)
@@ -134,6 +138,7 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
         calibration_target=calibration_target or None,
         camera_offset=camera_offset,
         calibration=calibration,
+        physics=profile,
     )
 
 
