@@ -20,6 +20,8 @@ one *motion*, played on a :class:`~.clock.StepClock` from the step it started at
 - ``cancel()`` on the handle ends it at once as CANCELLED and replaces the trajectory by a
   stopping plan (:func:`.stopping.stopping_plan`) from the measured position and the commanded
   velocity, played like a trajectory without a handle; at its end the arm holds where it stopped.
+  A driver whose controller takes whole trajectories (a stub driver's transport) is handed that
+  plan at once (``on_stop``), so that it can tell the robot to stop.
 
 After a success, a failure or the end of a stop, there is no motion: the arm holds its last
 setpoint (motors keep their last target) and :meth:`~TrajectoryExecutor.command` returns None.
@@ -92,6 +94,8 @@ class TrajectoryExecutor:
             kinematic model: its last setpoint).
         prismatic: the joints whose units are m rather than rad (for messages).
         tolerances: the validation's start tolerance and limit margins.
+        on_stop: called with the stopping plan when a cancel ends the running trajectory (after the
+            action is CANCELLED): a controller that is given whole trajectories is told to stop here.
     """
 
     def __init__(
@@ -104,6 +108,7 @@ class TrajectoryExecutor:
         measure: Callable[[], FloatArray],
         prismatic: frozenset[str] = frozenset(),
         tolerances: Tolerances = DEFAULT_TOLERANCES,
+        on_stop: Callable[[SampledTrajectory], None] | None = None,
     ) -> None:
         self.device = device
         self._names = tuple(joint_names)
@@ -116,6 +121,7 @@ class TrajectoryExecutor:
         self._zeros = np.zeros(len(self._names))
         self._zeros.setflags(write=False)  # shared: the velocities of every setpoint after a trajectory's end
         self._motion: _Motion | None = None
+        self._on_stop = on_stop
 
     @property
     def busy(self) -> bool:
@@ -227,6 +233,7 @@ class TrajectoryExecutor:
         measured = self._measure()
         k = min(self._clock.steps - motion.start_step, motion.plan.last)
         velocity = motion.plan.velocities[k] if k < motion.plan.last else np.zeros(len(self._names))
-        self._motion = _Motion(
-            stopping_plan(motion.plan.trajectory.joint_names, measured, velocity, self._limits, self._clock.dt), self._clock.steps, None
-        )
+        stop = stopping_plan(motion.plan.trajectory.joint_names, measured, velocity, self._limits, self._clock.dt)
+        self._motion = _Motion(stop, self._clock.steps, None)
+        if self._on_stop is not None:
+            self._on_stop(stop)

@@ -24,7 +24,8 @@ After the step the measured joints are compared with the command:
   off by Y rad`` (``goal_tolerance`` fault), holding where it is; a succeeded action is final (one
   ``result`` event): the arm then holds and checks nothing more.
 
-Tracking: unloaded, the measured joints follow the command to ~1e-4 rad (the motors' position
+The rule and its tolerances are the driver kit's (:mod:`clutterbt.backends.driver.tracking`, shared
+with the stub drivers), re-exported here. Tracking: unloaded, the measured joints follow the command to ~1e-4 rad (the motors' position
 gain, see :mod:`.robot`); :data:`TRACKING_TOLERANCE` bounds it with a wide margin for loads
 (a lifted block, a sweep through a pile). Coasting (:mod:`.coast`) puts the joints on their
 setpoints without physics, as the kit's kinematic arm does.
@@ -44,6 +45,7 @@ from ..driver.action import TrajectoryAction
 from ..driver.clock import StepClock
 from ..driver.devicelog import DeviceLog
 from ..driver.execution import TrajectoryExecutor
+from ..driver.tracking import PATH_TOLERANCE, SETTLE_TIMEOUT, TRACKING_TOLERANCE, judge_step
 from ..robot_model import ArmGroup, JointLimits
 from ..types import ActionStatus, JointState, JointTrajectory
 from .robot import SimRobot
@@ -51,16 +53,6 @@ from .robot import SimRobot
 __all__ = ["PATH_TOLERANCE", "SETTLE_TIMEOUT", "TRACKING_TOLERANCE", "SimArm"]
 
 FloatArray = NDArray[np.float64]
-
-TRACKING_TOLERANCE = 0.01
-"""Measured joints are within this of their command while a trajectory runs, and within it of the
-final waypoint when it SUCCEEDS, rad (m). (~7 mm at HIRO's tool, 0.7 m from the shoulder.)"""
-
-PATH_TOLERANCE = 0.1
-"""A running trajectory FAILS when a joint lags its command by more than this (blocked), rad (m)."""
-
-SETTLE_TIMEOUT = 1.0
-"""Seconds after a trajectory's end for the joints to come within :data:`TRACKING_TOLERANCE`."""
 
 
 class SimArm:
@@ -139,37 +131,16 @@ class SimArm:
             self._robot.command_indices(self._indices, self._forces, setpoint.positions, setpoint.velocities)
 
     def post_step(self) -> None:
-        """After a physics step: compare the measured joints with the command; end the action when due."""
+        """After a physics step: compare the measured joints with the command (the kit's :func:`~clutterbt.backends.driver.tracking.judge_step`); end the action when due."""
         running = self._executor.poll()
         if running is None:
             return
-        k, plan = running.step, running.plan
         measured = self._robot.measure_positions(self._indices)
-        if k <= plan.last:
-            error = np.abs(measured - plan.positions[k])
-            j = int(np.argmax(error))
-            if error[j] > PATH_TOLERANCE:
-                n = self._group.joints[j]
-                message = (
-                    f"tracking error: joint {n} off its command by {error[j]:.4f} {self._unit(n)} at t={k * self._clock.dt:.3f} s "
-                    f"(path tolerance {PATH_TOLERANCE} {self._unit(n)}): blocked?"
-                )
-                self._fail("path_tolerance", message, measured)
-                return
-        if k < plan.last:
-            return
-        error = np.abs(measured - plan.positions[-1])
-        j = int(np.argmax(error))
-        if error[j] <= TRACKING_TOLERANCE:
+        verdict = judge_step(running, measured, self._group.joints, self._clock.dt, self._prismatic)
+        if verdict.outcome == "succeeded":
             self._executor.succeed()
-            return
-        if (k - plan.last) * self._clock.dt >= SETTLE_TIMEOUT:
-            n = self._group.joints[j]
-            message = (
-                f"did not reach the goal: joint {n} off by {error[j]:.4f} {self._unit(n)} {SETTLE_TIMEOUT:.1f} s after the trajectory's end "
-                f"(tolerance {TRACKING_TOLERANCE} {self._unit(n)})"
-            )
-            self._fail("goal_tolerance", message, measured)
+        elif verdict.outcome == "failed":
+            self._fail(verdict.code, verdict.message, measured)
 
     # -- coasting (see :mod:`.coast`) -------------------------------------------------------------
 
@@ -201,9 +172,6 @@ class SimArm:
         """(J,) the measured joint positions (the executor's start check and stop ramp)."""
         positions, _ = self._robot.measure(self._indices)
         return positions
-
-    def _unit(self, name: str) -> str:
-        return "m" if name in self._prismatic else "rad"
 
     def _fail(self, code: str, message: str, measured: FloatArray) -> None:
         """Record fault ``code``, end the action as FAILED with ``message`` and hold the ``measured`` positions (J,)."""
