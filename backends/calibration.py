@@ -40,7 +40,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["FORMAT", "RIGID_TOLERANCE", "VERSION", "CalibrationFileError", "CameraCalibration", "read_calibration", "write_calibration"]
+__all__ = [
+    "FORMAT",
+    "RIGID_TOLERANCE",
+    "VERSION",
+    "CalibrationFileError",
+    "CameraCalibration",
+    "parse_rigid_pose",
+    "read_calibration",
+    "write_calibration",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -167,6 +176,16 @@ def read_calibration(path: str | Path) -> CameraCalibration:
         )
     except ValueError as error:
         raise CalibrationFileError(source, str(error)) from None
+
+
+def parse_rigid_pose(name: str, value: Any) -> FloatArray:
+    """A pose read from JSON: 4 rows of 4 finite numbers forming a rigid transform, as a read-only 4x4 float64 array.
+
+    Raises:
+        ValueError: naming ``name``: not 4 rows of 4 finite numbers, a last row other than
+            ``0 0 0 1``, or a rotation that is not orthonormal and right-handed (to :data:`RIGID_TOLERANCE`).
+    """
+    return _rigid(name, _matrix(name, value))
 
 
 def _dumps(value: Any, indent: str = "") -> str:

@@ -1,8 +1,18 @@
-"""``clutterbt sim snapshot``: what the simulated camera sees of a generated scene, as files.
+"""``clutterbt sim snapshot`` and ``clutterbt sim record``: what the simulated camera sees of a generated scene, as files.
 
 ::
 
     clutterbt sim snapshot --world bin|table --seed N -o DIR [--renderer egl|tiny] [--n-blocks N]
+    clutterbt sim record --world bin|table --seed N -o DIR [--frames N] [--interval S] [--renderer egl|tiny] [--n-blocks N] [--sim-opt KEY=VALUE ...]
+
+``record`` writes a frame folder (:mod:`clutterbt.backends.recorded_frames`: ``camera.json``, and per
+frame ``NNNNNN.json``, ``NNNNNN.colour.png``, ``NNNNNN.depth.png`` in millimetres) of the world's
+camera: ``--frames`` captures (default 1), ``--interval`` s of sim time apart (default 0.5; the scene
+rests, so they differ by the camera's noise), each with the robot's joints at capture. It is what the
+stub drivers play instead of a Kinect (``--backend hiro --backend-opt frames=DIR`` for the bin world,
+``--backend mico2`` for the table world), and prints DIR and the number of frames.
+
+``snapshot``:
 
 Creates the ``sim`` backend (:func:`clutterbt.backends.sim.factory.create`) with the world, seed,
 renderer and block count, takes one capture of the world's camera (bin: ``head``, table:
@@ -34,11 +44,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from clutterbt.executive.cli.args import output_directory
+from clutterbt.executive.cli.args import output_directory, typed_assignments
 from clutterbt.executive.errors import UsageError
 from numpy.typing import NDArray
 
-__all__ = ["COMMAND", "LEGEND_WIDTH", "SimCommand", "body_colour", "colour_depth", "colour_segmentation", "snapshot"]
+__all__ = ["COMMAND", "LEGEND_WIDTH", "SimCommand", "body_colour", "colour_depth", "colour_segmentation", "record", "snapshot"]
 
 WORLDS = ("bin", "table")
 RENDERERS = ("egl", "tiny")
@@ -178,11 +188,69 @@ def snapshot(world: str, seed: int, out_dir: Path, renderer: str = "egl", n_bloc
     return paths
 
 
+def record(
+    world: str,
+    seed: int,
+    out_dir: Path,
+    frames: int = 1,
+    interval: float = 0.5,
+    renderer: str = "egl",
+    n_blocks: int | None = None,
+    sim_options: dict[str, Any] | None = None,
+) -> list[Path]:
+    """Create the sim backend and write ``frames`` captures of its camera, ``interval`` s apart, as a frame folder in ``out_dir``.
+
+    Returns:
+        The paths written: ``camera.json``, then each frame's JSON, colour and depth files.
+
+    Raises:
+        UsageError: a bad world, renderer, count, interval or option, or ``out_dir`` cannot be made or written.
+    """
+    from ..recorded_frames import write_camera_file, write_frame  # noqa: PLC0415 - heavy (OpenCV): imported when run
+
+    if world not in WORLDS:
+        raise UsageError(f"unknown world {world!r}; expected one of: {', '.join(WORLDS)}")
+    if renderer not in RENDERERS:
+        raise UsageError(f"unknown renderer {renderer!r}; expected one of: {', '.join(RENDERERS)}")
+    if frames < 1:
+        raise UsageError(f"--frames must be at least 1, got {frames}")
+    if not (math.isfinite(interval) and interval > 0.0):
+        raise UsageError(f"--interval must be a positive number of seconds, got {interval}")
+    output_directory(out_dir)
+    from .factory import create  # noqa: PLC0415 - heavy: imported when run, not when the CLI loads this module
+
+    options: dict[str, Any] = {**(sim_options or {}), "world": world, "seed": seed, "renderer": renderer}
+    if n_blocks is not None:
+        options["n_blocks"] = n_blocks
+    try:
+        backend = create(options)
+    except ValueError as error:
+        raise UsageError(f"backend 'sim': {error}") from None
+    try:
+        camera_name = next(iter(backend.cameras))
+        camera = backend.camera(camera_name)
+        source = {"recorder": "clutterbt sim record", "world": world, "seed": seed, "renderer": backend.info()["renderer"], "options": options}
+        try:
+            paths = [write_camera_file(out_dir, camera_name, camera.intrinsics, getattr(camera, "rgb_intrinsics", None), source)]
+            for index in range(frames):
+                if index:
+                    backend.advance(interval)
+                joints: dict[str, float] = {}
+                for arm in backend.arms.values():
+                    joints.update(arm.state().as_dict())
+                paths += write_frame(out_dir, index, camera.capture(), joints)
+        except OSError as error:
+            raise UsageError(f"cannot write into {out_dir}: {getattr(error, 'strerror', None) or error}") from None
+    finally:
+        backend.close()
+    return paths
+
+
 class SimCommand:
-    """``clutterbt sim``: simulation utilities; subcommand ``snapshot`` (see the module docstring)."""
+    """``clutterbt sim``: simulation utilities; subcommands ``snapshot`` and ``record`` (see the module docstring)."""
 
     name = "sim"
-    help = "simulation utilities: 'sim snapshot' writes a scene's colour, depth and segmentation images"
+    help = "simulation utilities: 'sim snapshot' writes a scene's colour, depth and segmentation images; 'sim record' a frame folder for the stub drivers"
 
     def configure(self, parser: argparse.ArgumentParser) -> None:
         sub = parser.add_subparsers(dest="sim_command", metavar="SUBCOMMAND")
@@ -198,10 +266,41 @@ class SimCommand:
             "--renderer", default="egl", metavar="egl|tiny", help="EGL plugin (falls back to TinyRenderer) or TinyRenderer (default egl)"
         )
         shot.add_argument("--n-blocks", type=int, default=None, metavar="N", help="bin world: number of blocks (default: the scene's, 28)")
+        rec = sub.add_parser(
+            "record",
+            help="record the world camera's RGB-D frames into a frame folder (what the stub drivers play)",
+            description="Record frames of a generated scene's camera into a frame folder: camera.json, NNNNNN.json, "
+            "NNNNNN.colour.png, NNNNNN.depth.png (16-bit, millimetres). Play them with --backend hiro|mico2 --backend-opt frames=DIR.",
+        )
+        rec.add_argument("--world", default="bin", metavar="bin|table", help="which world (default bin)")
+        rec.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
+        rec.add_argument("-o", "--output", type=Path, required=True, metavar="DIR", help="directory to write into (made if missing)")
+        rec.add_argument("--frames", type=int, default=1, metavar="N", help="how many frames (default 1)")
+        rec.add_argument("--interval", type=float, default=0.5, metavar="S", help="sim seconds between frames (default 0.5)")
+        rec.add_argument(
+            "--renderer", default="egl", metavar="egl|tiny", help="EGL plugin (falls back to TinyRenderer) or TinyRenderer (default egl)"
+        )
+        rec.add_argument("--n-blocks", type=int, default=None, metavar="N", help="bin world: number of blocks (default: the scene's, 28)")
+        rec.add_argument("--sim-opt", action="append", metavar="KEY=VALUE", help="another sim option (repeatable), e.g. target=banana")
 
     def run(self, args: argparse.Namespace) -> int:
-        if getattr(args, "sim_command", None) != "snapshot":
-            raise UsageError("clutterbt sim needs a subcommand: snapshot (clutterbt sim snapshot --help)")
+        which = getattr(args, "sim_command", None)
+        if which == "record":
+            paths = record(
+                args.world,
+                args.seed,
+                args.output,
+                args.frames,
+                args.interval,
+                args.renderer,
+                args.n_blocks,
+                typed_assignments(args.sim_opt, "--sim-opt"),
+            )
+            print(args.output)
+            print(f"{args.frames} frame{'s' if args.frames > 1 else ''}, {len(paths)} files")
+            return 0
+        if which != "snapshot":
+            raise UsageError("clutterbt sim needs a subcommand: snapshot or record (clutterbt sim record --help)")
         for path in snapshot(args.world, args.seed, args.output, args.renderer, args.n_blocks):
             print(path)
         return 0
