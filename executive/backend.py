@@ -9,6 +9,7 @@ point names a factory ``(options: dict[str, str | Any]) -> Backend``.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from clutterbt.executive.errors import ClutterbtError, UsageError
@@ -21,6 +22,22 @@ class EventSink(Protocol):
 
     def emit(self, event: str, **fields: Any) -> None:
         """Record one event of kind ``event`` (``command``, ``result``, ``fault``...) with JSON-able fields."""
+        ...
+
+
+@runtime_checkable
+class RunFolderSink(EventSink, Protocol):
+    """A sink that writes a run folder: a plugin may put its own files beside ``events.jsonl`` there.
+
+    The run's event log is one (:class:`~clutterbt.executive.runlog.EventLog`). A backend given it
+    through ``attach_event_sink`` may write files of its own into :attr:`run_folder` (a stub
+    driver's ``commands.jsonl``); the executive knows nothing of them, and a ``clutterbt.report``
+    contributor may show them.
+    """
+
+    @property
+    def run_folder(self) -> Path | None:
+        """The run folder, or None when the run writes no files."""
         ...
 
 

@@ -143,6 +143,11 @@ class EventLog:
         self.counts: dict[str, int] = {}
         self.listeners: list[Any] = []
 
+    @property
+    def run_folder(self) -> Path | None:
+        """The folder ``events.jsonl`` is written in (where plugins may write their own files), or None without a file (:class:`~.backend.RunFolderSink`)."""
+        return self.path.parent if self.path is not None else None
+
     def open(self) -> None:
         """Create the file (and its folder)."""
         if self.path is not None and self._file is None:
