@@ -1,7 +1,9 @@
 """The backend contract suite: every backend registered under ``clutterbt.backends`` must pass it.
 
 Parametrized over the installed entry points (``importlib.metadata``), each with a few small option
-sets from :data:`OPTIONS` (a backend not listed there is tested once with no options). What it
+sets from :data:`OPTIONS` (a backend not listed there is tested once with no options; an option's
+value may be :class:`Recorded`, a session fixture's value, such as the frame folders the stub drivers
+play, recorded from the sim by ``tests/backends/conftest.py``). What it
 checks is what skills and the executive rely on, whatever drives the robot:
 
 - it is a :class:`~clutterbt.backends.protocols.RobotBackend` and an executive
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
@@ -40,8 +43,23 @@ from clutterbt.executive.backend import Backend
 Array = npt.NDArray[np.float64]
 GROUP = "clutterbt.backends"
 
+
+@dataclass(frozen=True)
+class Recorded:
+    """An option value that is a session fixture's (``fixture``'s name), resolved when the backend is made."""
+
+    fixture: str
+
+    def __str__(self) -> str:
+        return f"<{self.fixture}>"
+
+
 OPTIONS: dict[str, list[dict[str, Any]]] = {
     "sim": [{"world": "bin", "n_blocks": 4, "seed": 1}, {"world": "table", "obstacles": 1, "seed": 1}],
+    # The stub drivers play frames recorded from the sim; on_refusal=fail is the contract's plain
+    # behaviour (a refused trajectory's handle fails; the default, stop, ends a dry run instead).
+    "hiro": [{"frames": Recorded("bin_frames"), "on_refusal": "fail"}],
+    "mico2": [{"frames": Recorded("table_frames"), "on_refusal": "fail", "world": "table"}],
 }
 """Small option sets per backend name (the first is also the cheapest, used for the close() test)."""
 
@@ -50,6 +68,8 @@ GOAL_TOLERANCE = 0.02
 
 CAMERA_SIZES: dict[str, dict[str, tuple[tuple[int, int], tuple[int, int]]]] = {
     "sim": {"head": ((424, 512), (424, 512)), "overhead": ((424, 512), (540, 960))},
+    "hiro": {"head": ((424, 512), (424, 512))},
+    "mico2": {"overhead": ((424, 512), (540, 960))},
 }
 """Documented (depth (H, W), colour (H, W)) sizes of a backend's cameras, where known."""
 
@@ -70,10 +90,15 @@ def _factory(name: str) -> Callable[[Mapping[str, Any]], Any]:
     return factory  # type: ignore[no-any-return]
 
 
+def _resolved(request: pytest.FixtureRequest, options: Mapping[str, Any]) -> dict[str, Any]:
+    """``options`` with every :class:`Recorded` value replaced by its fixture's."""
+    return {k: (str(request.getfixturevalue(v.fixture)) if isinstance(v, Recorded) else v) for k, v in options.items()}
+
+
 @pytest.fixture(scope="module", params=_cases())
 def case(request: pytest.FixtureRequest) -> Iterator[tuple[str, Any]]:
     name, options = request.param
-    backend = _factory(name)(dict(options))
+    backend = _factory(name)(_resolved(request, options))
     yield name, backend
     backend.close()
 
@@ -283,8 +308,8 @@ def test_the_event_sink_receives_commands_and_results(case: tuple[str, Any]) -> 
     assert any(f.get("device") == arm.name for f in results)
 
 
-def test_close_is_idempotent(case: tuple[str, Any]) -> None:
+def test_close_is_idempotent(case: tuple[str, Any], request: pytest.FixtureRequest) -> None:
     name, _ = case
-    backend = _factory(name)(dict(OPTIONS.get(name, [{}])[0]))
+    backend = _factory(name)(_resolved(request, OPTIONS.get(name, [{}])[0]))
     backend.close()
     backend.close()

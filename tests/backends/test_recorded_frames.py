@@ -12,6 +12,8 @@ import pytest
 from clutterbt.backends.camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH, CameraIntrinsics
 from clutterbt.backends.recorded_frames import FrameFolderError, read_frame_folder, write_camera_file, write_frame
 from clutterbt.backends.types import RGBDFrame
+from clutterbt.executive.backend import create_backend
+from clutterbt.executive.errors import UsageError
 
 POSE = np.array([[0.0, -1.0, 0.0, 0.45], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 1.1], [0.0, 0.0, 0.0, 1.0]])
 
@@ -178,3 +180,17 @@ def test_frames_of_another_camera_or_size_are_refused(tmp_path: Path) -> None:
         read_frame_folder(folder, camera="overhead")
     with pytest.raises(FrameFolderError, match=r"depth is 512 x 424: the backend's camera gives 640 x 480"):
         read_frame_folder(folder, depth_size=(640, 480))
+
+
+def test_a_driver_given_a_broken_folder_stops_before_anything_runs(tmp_path: Path) -> None:
+    folder = _folder(tmp_path / "frames")
+    _break_depth_metres(folder)
+    with pytest.raises(UsageError) as raised:
+        create_backend("hiro", {"frames": str(folder)})
+    assert str(raised.value).startswith(f"backend 'hiro': {folder / '000001.depth.png'}: depth in the wrong unit?")
+    with pytest.raises(
+        UsageError, match=r"backend 'mico2': .*camera\.json: the frames were taken with camera 'head', this backend's camera is 'overhead'"
+    ):
+        create_backend("mico2", {"frames": str(folder)})
+    with pytest.raises(UsageError, match="backend 'hiro': option frames is required"):
+        create_backend("hiro", {})
