@@ -10,13 +10,13 @@ BIN_SEED = 2
 """The bin world the HIRO's frames are recorded in: seed 2 (28 blocks), where a cube (model 1) is found at P >= 0.9."""
 
 TABLE_SEED = 3
-"""The table world the MICO2's frames are recorded in."""
+"""The table world the MICO2's frames are recorded in, with an apple as the target (clear_then_grasp's default)."""
 
 
-def _record(world: str, seed: int, folder: Path, frames: int) -> Path:
+def _record(world: str, seed: int, folder: Path, frames: int, **sim_options: object) -> Path:
     from clutterbt.backends.sim.snapshot import record
 
-    record(world, seed, folder, frames=frames)
+    record(world, seed, folder, frames=frames, sim_options=dict(sim_options))
     return folder
 
 
@@ -28,5 +28,5 @@ def bin_frames(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="session")
 def table_frames(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """Two frames of the table world (seed :data:`TABLE_SEED`), from the overhead camera."""
-    return _record("table", TABLE_SEED, tmp_path_factory.mktemp("table_frames"), 2)
+    """Two frames of the table world (seed :data:`TABLE_SEED`, target apple), from the overhead camera."""
+    return _record("table", TABLE_SEED, tmp_path_factory.mktemp("table_frames"), 2, target="apple")
