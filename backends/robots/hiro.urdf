@@ -14,8 +14,8 @@
   * Position limits are the published ones. One deliberate difference: HiroNX.urdf gives LARM_JOINT3
     the right arm's range [-2.87979, 1.8326]; the left arm is the mirror image of the right, and
     NextageOpen.urdf mirrors it to [-1.8326, 2.87979], which is used here.
-  * Velocity limits: 0.5 rad/s on every joint, as in both published URDFs (and the NEXTAGE MoveIt
-    joint_limits.yaml). Acceleration and jerk limits are in limits.yaml beside this file.
+  * Velocity limits: 0.5 rad/s on every joint, as in both published URDFs (their MoveIt
+    joint_limits.yaml allow 1.0). Acceleration and jerk limits are in limits.yaml beside this file.
   * The hands: HIRO's 4-joint grippers are replaced by the tools of the find-in-bin system: the right
     hand carries a suction nozzle (link suction_nozzle, 80 mm x r 10 mm, frame suction_tip: +z points out
     of the nozzle tip), the left a sweep plate (link sweep_plate, 150 x 100 x 5 mm, frame

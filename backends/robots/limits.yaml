@@ -10,12 +10,13 @@
 
 hiro:
   # Velocity: 0.5 rad/s on every joint, the value of the published HIRO / NEXTAGE descriptions
-  # (start-jsk/rtmros_hironx HiroNX.urdf, tork-a/rtmros_nextage NextageOpen.urdf and its MoveIt
-  # joint_limits.yaml). Kawada publishes no per-joint speeds; 0.5 rad/s is well inside what the
-  # harmonic-drive joints do.
-  # Acceleration: 1.0 rad/s^2 (full speed in 0.5 s). The NEXTAGE MoveIt config lists 0.1 rad/s^2,
-  # a placeholder that takes 5 s to reach 0.5 rad/s; 1.0 keeps the arm smooth and a 1 rad move
-  # under 3 s. Jerk: 5.0 rad/s^3 (full acceleration in 0.2 s), as hrpsys' interpolator ramps.
+  # (start-jsk/rtmros_hironx hironx_moveit_config/models/HiroNX.urdf, tork-a/rtmros_nextage
+  # nextage_description/urdf/NextageOpen.urdf; their MoveIt joint_limits.yaml allow 1.0). Kawada
+  # publishes no per-joint speeds; 0.5 rad/s is well inside what the harmonic-drive joints do.
+  # Acceleration: 1.0 rad/s^2 (full speed in 0.5 s), the max_acceleration that start-jsk/rtmros_hironx's
+  # hironx_moveit_config/config/joint_limits.yaml gives every joint (tork-a/rtmros_nextage's
+  # nextage_moveit_config lists 1.5); it keeps the arm smooth and a 1 rad move under 3 s.
+  # Jerk: 5.0 rad/s^3 (full acceleration in 0.2 s), as hrpsys' interpolator ramps.
   CHEST_JOINT0: {velocity: 0.5, acceleration: 1.0, jerk: 5.0}
   HEAD_JOINT0: {velocity: 0.5, acceleration: 1.0, jerk: 5.0}
   HEAD_JOINT1: {velocity: 0.5, acceleration: 1.0, jerk: 5.0}
@@ -33,9 +34,10 @@ hiro:
   LARM_JOINT5: {velocity: 0.5, acceleration: 1.0, jerk: 5.0}
 
 mico2:
-  # Velocity: Kinova's figures for the MICO2 / Jaco2 actuators as quoted in the kinova-ros README:
-  # up to 36 deg/s (0.628319 rad/s) for joints 1-3, 48 deg/s (0.837758 rad/s) for joints 4-6.
-  # (The driver's default is 10 / 20 deg/s; kinova-ros' m1n6s200 MoveIt config uses 0.35 rad/s.)
+  # Velocity: Kinova's figures for the m1n6s200 in Kinovarobotics/kinova-ros,
+  # kinova_description/urdf/m1n6s200.xacro (joint_N_velocity_limit): 36 deg/s (0.628319 rad/s) for
+  # joints 1-3, 48 deg/s (0.837758 rad/s) for joints 4-6. (kinova_driver's default speed limits are
+  # 10 / 20 deg/s, its README's jointSpeedLimitParameter1/2; the m1n6s300 MoveIt config uses 0.35 rad/s.)
   # Acceleration: full speed in ~0.5 s: 1.2 rad/s^2 (joints 1-3), 1.6 rad/s^2 (joints 4-6), well
   # below what the KA-58 actuators do unloaded, so a 0.5 kg payload at full reach stays inside the
   # arm's torque. Jerk: full acceleration in ~0.2 s: 6 and 8 rad/s^3.

@@ -20,9 +20,9 @@
   kinova-ros declares for them), so that planners get finite bounds: a driver for the real arm
   unwraps the angle.
 
-  Velocity limits: Kinova's figures for the Jaco2/MICO2 actuators (as quoted in the kinova-ros
-  README): up to 36 deg/s (0.628319 rad/s) for joints 1-3 and 48 deg/s (0.837758 rad/s) for
-  joints 4-6. (The kinova-ros driver's default is 10 / 20 deg/s; its MoveIt config uses 0.35 rad/s.)
+  Velocity limits: Kinova's figures in the same m1n6s200.xacro (joint_N_velocity_limit): 36 deg/s
+  (0.628319 rad/s) for joints 1-3 and 48 deg/s (0.837758 rad/s) for joints 4-6. (The kinova-ros
+  driver's default speed limits are 10 / 20 deg/s; the m1n6s300 MoveIt config uses 0.35 rad/s.)
   Acceleration and jerk limits are in limits.yaml beside this file.
 
   Gripper: the real KG-2 has two underactuated revolute fingers; here each finger is one prismatic
