@@ -9,8 +9,9 @@ layer                       may import (besides itself, the standard library and
 ==========================  ==================================================================
 executive                   nothing of the project: it finds the rest through entry points
 backends                    executive (its plugin interfaces: the event sink, the errors)
-backends.driver             backends
+backends.driver             backends, executive (the event sink's and the report's plugin interfaces)
 backends.sim                backends, backends.driver, executive
+backends.hiro, .mico2       backends, backends.driver, executive
 skills.core                 executive, backends, backends.driver
 skills.find_in_bin          executive, backends, backends.driver, skills.core
 skills.clear_then_grasp     executive, backends, backends.driver, skills.core
@@ -20,8 +21,8 @@ trees                       nothing (tree files are data)
 ==========================  ==================================================================
 
 ``backends`` is the contract (protocols, data types, the workspace description in
-``backends/workspace/``, robot models, object databases); a backend implementation (``backends.sim``, and later ``backends.hiro``,
-``backends.mico2``, ``backends.faults``) is a layer of its own that may use the contract and the
+``backends/workspace/``, robot models, object databases); a backend implementation (``backends.sim``, the stub drivers ``backends.hiro`` and
+``backends.mico2``, and later ``backends.faults``) is a layer of its own that may use the contract and the
 driver kit, and no other layer may import an implementation. A new package under ``backends/`` or
 ``skills/`` is an implementation or a paper's package by these rules without editing this table
 (a package that belongs to the contract is named in :data:`CONTRACT_PACKAGES`).
@@ -61,6 +62,8 @@ ORDER: tuple[str, ...] = (
     "skills.clear_then_grasp",
     "skills.core",
     "backends.sim",
+    "backends.hiro",
+    "backends.mico2",
     "backends.driver",
     "backends",
     "bench",

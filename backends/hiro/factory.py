@@ -37,7 +37,7 @@ from ..robot_model import hiro_model
 from ..workspace import load_workspace, shipped_workspace
 from .config import CAMERA, CAMERA_DEPTH_SIZE, CAMERA_LINK, PATTERN_PERIOD, WORLD, home_pose
 from .driver import HiroDriver
-from .transport import FakeHrpsys
+from .transport import FakeHrpsys, HiroTransport
 
 __all__ = ["OPTIONS", "create"]
 
@@ -45,8 +45,11 @@ OPTIONS: tuple[str, ...] = ("frames", "after_last", "on_refusal", "seal", "fault
 """Every option the hiro driver accepts (``gui`` only to say it has no window)."""
 
 
-def create(options: Mapping[str, Any]) -> HiroDriver:
-    """The HIRO driver on its fake controller, connected (see the module docstring).
+def create(options: Mapping[str, Any], transport: HiroTransport | None = None) -> HiroDriver:
+    """The HIRO driver, connected: on its fake controller, or on ``transport`` (see the module docstring).
+
+    A package that attaches a real HIRO registers its own entry point calling
+    ``create(options, transport=TheRealOne(...))``: everything but the transport is this driver.
 
     Raises:
         ValueError: an unknown option, a bad value, or a frame folder or workspace file that cannot be used (naming the file).
@@ -76,7 +79,10 @@ def create(options: Mapping[str, Any]) -> HiroDriver:
         raise ValueError(f"the workspace mounts cameras {sorted(mounts)}: the hiro has only its head camera {CAMERA!r}")
     frames = read_frame_folder(frames_dir, camera=CAMERA, depth_size=CAMERA_DEPTH_SIZE)
     model = hiro_model()
-    transport = FakeHrpsys(model, PATTERN_PERIOD, home_pose(model), seals=seal == "always", faults=faults)
+    if transport is None:
+        transport = FakeHrpsys(model, PATTERN_PERIOD, home_pose(model), seals=seal == "always", faults=faults)
+    else:
+        _fake_only(options, ("seal", "faults"))
     used = {
         "frames": frames_dir,
         "after_last": after_last,
@@ -89,3 +95,13 @@ def create(options: Mapping[str, Any]) -> HiroDriver:
     }
     driver = HiroDriver(model, workspace, transport, frames, used, cast(Literal["stop", "fail"], on_refusal), after_last)
     return driver.connect()
+
+
+def _fake_only(options: Mapping[str, Any], names: tuple[str, ...]) -> None:
+    """ValueError when an option that configures the fake controller is given with a transport of one's own."""
+    given = [n for n in names if options.get(n) not in (None, "")]
+    if given:
+        plural = len(given) > 1
+        raise ValueError(
+            f"option{'s' if plural else ''} {', '.join(given)} configure{'' if plural else 's'} the fake controller, not a transport of one's own"
+        )

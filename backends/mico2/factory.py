@@ -43,7 +43,7 @@ from ..robot_model import MICO2_MAX_OPENING, mico2_model
 from ..workspace import Workspace, load_workspace, shipped_workspace
 from .config import CAMERA, CAMERA_DEPTH_SIZE, CONTROL_PERIOD, WORLD, home_pose
 from .driver import Mico2Driver
-from .transport import FakeKinova
+from .transport import FakeKinova, Mico2Transport
 
 __all__ = ["FIXED_POSE_TOLERANCE", "OPTIONS", "create"]
 
@@ -54,8 +54,11 @@ FIXED_POSE_TOLERANCE = 1e-6
 """How far (per entry of the 4x4) a fixed camera's frames may disagree on its pose."""
 
 
-def create(options: Mapping[str, Any]) -> Mico2Driver:
-    """The MICO2 driver on its fake controller, connected (see the module docstring).
+def create(options: Mapping[str, Any], transport: Mico2Transport | None = None) -> Mico2Driver:
+    """The MICO2 driver, connected: on its fake controller, or on ``transport`` (see the module docstring).
+
+    A package that attaches a real MICO2 registers its own entry point calling
+    ``create(options, transport=TheRealOne(...))``: everything but the transport is this driver.
 
     Raises:
         ValueError: an unknown option, a bad value, or a frame folder or workspace file that cannot be used (naming the file).
@@ -85,7 +88,10 @@ def create(options: Mapping[str, Any]) -> Mico2Driver:
     frames = read_frame_folder(frames_dir, camera=CAMERA, depth_size=CAMERA_DEPTH_SIZE)
     workspace = _mounted_at_recorded_pose(workspace, frames)
     model = mico2_model()
-    transport = FakeKinova(model, CONTROL_PERIOD, home_pose(model), object_width=grasp_width, faults=faults)
+    if transport is None:
+        transport = FakeKinova(model, CONTROL_PERIOD, home_pose(model), object_width=grasp_width, faults=faults)
+    else:
+        _fake_only(options, ("grasp_width", "faults"))
     used = {
         "frames": frames_dir,
         "after_last": after_last,
@@ -117,3 +123,13 @@ def _mounted_at_recorded_pose(workspace: Workspace, frames: FrameFolder) -> Work
     m = first.T_world_camera.tolist()
     rows = (tuple(m[0]), tuple(m[1]), tuple(m[2]), tuple(m[3]))
     return replace(workspace, cameras=tuple(replace(mount, T_world_camera=rows) if mount.name == CAMERA else mount for mount in workspace.cameras))
+
+
+def _fake_only(options: Mapping[str, Any], names: tuple[str, ...]) -> None:
+    """ValueError when an option that configures the fake controller is given with a transport of one's own."""
+    given = [n for n in names if options.get(n) not in (None, "")]
+    if given:
+        plural = len(given) > 1
+        raise ValueError(
+            f"option{'s' if plural else ''} {', '.join(given)} configure{'' if plural else 's'} the fake controller, not a transport of one's own"
+        )

@@ -412,3 +412,32 @@ def test_options_the_drivers_refuse_are_one_line_naming_them(bin_frames: Path, t
         assert expected in str(raised.value), str(raised.value)
         assert "\n" not in str(raised.value)
     create_backend("mico2", {"frames": str(table_frames), "world": "table"}).close()  # the tree's run section says so: accepted
+
+
+def test_a_transport_of_ones_own_gets_exactly_what_the_command_log_says(bin_frames: Path) -> None:
+    """The seam: a transport given to the factory (here the fake, recording its calls) is all a real HIRO needs."""
+
+    class Recording(FakeHrpsys):
+        def __init__(self) -> None:
+            model = hiro_model()
+            super().__init__(model, hiro_config.PATTERN_PERIOD, hiro_config.home_pose(model))
+            self.calls: list[tuple[str, Any]] = []
+
+        def play_pattern_of_group(self, gname: str, pos: Any, tm: Any) -> None:
+            self.calls.append(("playPatternOfGroup", {"gname": gname, "pos": pos, "tm": tm}))
+            super().play_pattern_of_group(gname, pos, tm)
+
+        def write_digital_output_with_mask(self, dout: Any, mask: Any) -> None:
+            self.calls.append(("writeDigitalOutputWithMask", {"dout": list(dout), "mask": list(mask)}))
+            super().write_digital_output_with_mask(dout, mask)
+
+    transport = Recording()
+    hiro = create_hiro({"frames": str(bin_frames)}, transport=transport)
+    arm = hiro.arms["right"]
+    handle = arm.execute(smooth_move(arm.joint_names, arm.state().positions, _goal(arm, 0, 0.2), arm.limits))
+    hiro.suction.set(True)  # type: ignore[union-attr]
+    _run(hiro, handle)
+    logged = [(r.call, dict(r.args)) for r in hiro.commands.records if r.call in ("playPatternOfGroup", "writeDigitalOutputWithMask")]
+    assert transport.calls == logged
+    with pytest.raises(ValueError, match="option seal configures the fake controller, not a transport of one's own"):
+        create_hiro({"frames": str(bin_frames), "seal": "never"}, transport=Recording())
