@@ -45,6 +45,7 @@ __all__ = [
     "INITIAL_POSE_DEG",
     "OFF_POSE_DEG",
     "PATTERN_PERIOD",
+    "START_TOLERANCE",
     "SUCTION_BLOW_OFF_PIN",
     "SUCTION_DRAW_IN_PIN",
     "TOOLS",
@@ -86,6 +87,13 @@ A trajectory is validated by the kit at this period and sent as ``playPatternOfG
 this far apart; the sequence player (200 Hz) interpolates linearly between them
 (``setInterpolationMode(LINEAR)``, set when the driver connects), so the robot follows exactly
 the samples whose velocities and accelerations the kit checked by finite differences."""
+
+START_TOLERANCE = 0.005
+"""How far (rad) a trajectory's first waypoint may be from the measured joints: stricter than the kit's 0.02.
+
+The sequence player reaches the first posture from where the arm is in one period (10 ms): an
+offset of 0.005 rad there is 0.5 rad/s, the HIRO's velocity limit. The planners start from the
+measured joints, so their trajectories are within 1e-6 rad."""
 
 SUCTION_DRAW_IN_PIN = 25
 """DIO pin of the right hand's vacuum (draw in): on holds, off with the blow-off pin off keeps (NEXTAGE OPEN's airhand wiring)."""

@@ -19,7 +19,7 @@ creating the backend (connect)         ``seq_svc.setInterpolationMode(LINEAR)``:
                                        straight between the postures it is sent; then ``getActualState()``. (A real
                                        transport connects first, ``HIRONX.init()``, and checks ``isServoOn()``.)
 ``arms[a].execute(trajectory)``        the kit validates it at :data:`~.config.PATTERN_PERIOD` (10 ms) against the
-                                       measured joints; then ``seq_svc.playPatternOfGroup(group, postures, tm)``: the
+                                       measured joints (its start within :data:`~.config.START_TOLERANCE`); then ``seq_svc.playPatternOfGroup(group, postures, tm)``: the
                                        validated samples after the first, rad, 10 ms apart. A trajectory replacing a
                                        running one is preceded by ``clearOfGroup(group, 0.0)`` (hrpsys would queue it)
 handle ``cancel()``                    ``seq_svc.clearOfGroup(group, tm)``: come to rest in ``tm``, the kit's stopping
@@ -62,6 +62,7 @@ from ..driver.controlled import ControlledArm
 from ..driver.recorded import RecordedCamera
 from ..driver.sampling import SampledTrajectory
 from ..driver.stub import StubDriver
+from ..driver.validation import Tolerances
 from ..protocols import ActionHandle, Arm, Camera, Gripper, Suction
 from ..recorded_frames import FrameFolder
 from ..robot_model import RobotModel, forward_kinematics
@@ -75,6 +76,7 @@ from .config import (
     GROUPS,
     HIRONX_GROUPS,
     PATTERN_PERIOD,
+    START_TOLERANCE,
     SUCTION_BLOW_OFF_PIN,
     SUCTION_DRAW_IN_PIN,
     TOOLS,
@@ -135,6 +137,7 @@ class HiroDriver(StubDriver):
                 _SequencePlayerGroup(self, arm_name, gname, group.joints),
                 self._tool_pose_fn(group.tool_frame),
                 self.policy,
+                tolerances=Tolerances(start=START_TOLERANCE),
             )
         self._suction = _Suction(self)
         self._suction_on = False

@@ -57,6 +57,7 @@ __all__ = [
     "ROBOT_NAMES",
     "ROBOT_TYPE",
     "SLIP_WIDTH",
+    "START_TOLERANCE",
     "TOOLS",
     "WORLD",
     "home_pose",
@@ -93,6 +94,13 @@ JOINT_STATE = f"/{ROBOT_TYPE}_driver/out/joint_state"
 CONTROL_PERIOD = 0.01
 """The driver's clock step and the spacing of the trajectory points it sends, s: the arm's DSP loops every 10 ms
 and kinova-ros' controller publishes velocities at 100 Hz ("a requirement", its README)."""
+
+START_TOLERANCE = 0.005
+"""How far (rad) a trajectory's first waypoint may be from the measured joints: stricter than the kit's 0.02.
+
+kinova-ros' controller integrates the points' velocities from where the arm is, so an offset at the
+start stays for the whole trajectory; 0.005 rad keeps the end within the goal tolerance (0.01 rad)
+and the first step within the velocity limits. The planners start from the measured joints."""
 
 FINGER_MAX_TURN = 6800.0
 """The fingers' closed position, turns (0 is open): the README's reference value."""

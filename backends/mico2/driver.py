@@ -14,7 +14,7 @@ What each contract call stands for (``/m1n6s200`` the robot's name, ``/m1n6s200_
 contract call                          what the MICO2 is told (``commands.jsonl``) or asked
 =====================================  ==================================================================================
 ``arms["arm"].execute(trajectory)``    the kit validates it at :data:`~.config.CONTROL_PERIOD` (10 ms) against the
-                                       measured joints; then a ``control_msgs/FollowJointTrajectory`` goal to
+                                       measured joints (its start within :data:`~.config.START_TOLERANCE`); then a ``control_msgs/FollowJointTrajectory`` goal to
                                        ``/m1n6s200/follow_joint_trajectory``: joints ``m1n6s200_joint_1..6``, one
                                        point per 10 ms, positions (rad) and velocities (rad/s, the change from the
                                        point before over 10 ms: what kinova-ros' controller integrates at 100 Hz, so
@@ -64,6 +64,7 @@ from ..driver.recorded import RecordedCamera
 from ..driver.sampling import SampledTrajectory
 from ..driver.stub import StubDriver
 from ..driver.transport import TransportError
+from ..driver.validation import Tolerances
 from ..protocols import ActionHandle, Arm, Camera, Gripper, Suction
 from ..recorded_frames import FrameFolder
 from ..robot_model import RobotModel, forward_kinematics
@@ -79,6 +80,7 @@ from .config import (
     JOINT_NAMES,
     ROBOT_NAMES,
     SLIP_WIDTH,
+    START_TOLERANCE,
     TOOLS,
     opening_of_turns,
 )
@@ -134,6 +136,7 @@ class Mico2Driver(StubDriver):
             _TrajectoryAction(self),
             self._tool_pose_fn(group.tool_frame),
             self.policy,
+            tolerances=Tolerances(start=START_TOLERANCE),
         )
         self._gripper = _Gripper(self)
         self._finger_turns = 0.0

@@ -179,8 +179,9 @@ def test_a_trajectory_that_does_not_start_where_the_arm_is_is_refused(driver: St
     elsewhere = _goal(arm, 2, 0.05)
     traj = smooth_move(arm.joint_names, elsewhere, _goal(arm, 2, 0.1), arm.limits)
     message = _refused(driver, traj)
+    tolerance = (hiro_config if driver.robot == "hiro" else mico2_config).START_TOLERANCE  # the controller's: stricter than the kit's 0.02 rad
     assert (
-        f"joint {name}: waypoint 0 is {elsewhere[2]:.4f} rad but the joint is at {q[2]:.4f} rad (off by 0.0500 rad, the start tolerance is 0.02 rad)"
+        f"joint {name}: waypoint 0 is {elsewhere[2]:.4f} rad but the joint is at {q[2]:.4f} rad (off by 0.0500 rad, the start tolerance is {tolerance} rad)"
         in message
     )
 
