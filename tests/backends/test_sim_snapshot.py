@@ -124,3 +124,22 @@ def test_the_sim_benchmark_runs_and_writes_the_documented_keys(tmp_path: Path) -
         "renderer_used",
     ):
         assert f"`{key}" in section, key
+
+
+def test_record_writes_a_frame_folder_and_its_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from clutterbt.backends.recorded_frames import read_frame_folder
+
+    out = tmp_path / "frames"
+    argv = ["sim", "record", "--world", "table", "--seed", "2", "-o", str(out), "--frames", "2", "--interval", "0.2", "--renderer", "tiny"]
+    assert main([*argv, "--sim-opt", "target=cup"]) == 0
+    assert capsys.readouterr().out.splitlines() == [str(out), "2 frames, 7 files"]
+    folder = read_frame_folder(out, camera="overhead", depth_size=(512, 424))
+    assert [f.stamp for f in folder.frames] == pytest.approx([0.0, 0.2], abs=0.01)
+    assert folder.source["options"]["target"] == "cup"
+    assert set(folder.frames[0].joints) == {f"mico_joint_{i}" for i in range(1, 7)}
+    assert main(["sim", "record", "-o", str(tmp_path / "y"), "--frames", "0"]) == 2
+    assert main(["sim", "record", "-o", str(tmp_path / "z"), "--world", "bin", "--sim-opt", "target=cup"]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 2, err
+    assert "--frames must be at least 1, got 0" in err[0]
+    assert "option target applies to world table only" in err[1]
