@@ -9,7 +9,6 @@ import dataclasses
 import json
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -361,13 +360,18 @@ def test_the_same_seed_and_commands_give_identical_states() -> None:
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
 
 
-def test_a_resting_pile_of_30_blocks_steps_at_least_20_times_faster_than_real_time() -> None:
+def test_a_resting_pile_of_30_blocks_stays_asleep_and_still() -> None:
+    """What makes a resting pile cheap to step (its speed is measured by ``clutterbt bench sim``, not here)."""
     with create({"world": "bin", "seed": 5, "n_blocks": 30, "renderer": "tiny"}) as backend:
         backend.advance(0.05)
-        start = time.perf_counter()
+        bodies = [o.body_id for o in backend.scene.objects]
+        before = [p.getBasePositionAndOrientation(b, physicsClientId=backend.client_id)[0] for b in bodies]
         backend.advance(2.0)
-        elapsed = time.perf_counter() - start
-    assert 2.0 / elapsed >= 20.0, f"{2.0 / elapsed:.1f}x real time"
+        after = [p.getBasePositionAndOrientation(b, physicsClientId=backend.client_id)[0] for b in bodies]
+        speeds = [np.linalg.norm(p.getBaseVelocity(b, physicsClientId=backend.client_id)[0]) for b in bodies]
+    assert len(bodies) == 30
+    np.testing.assert_allclose(after, before, atol=1e-4)
+    assert max(speeds) < 1e-3, f"a block still moves at {max(speeds):.4f} m/s"
 
 
 def test_close_is_idempotent_and_final() -> None:
