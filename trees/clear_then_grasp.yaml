@@ -3,7 +3,8 @@
 # One cycle: perceive the table (SSD detection, Euclidean clusters, the target's cluster); find the
 # obstacles that interfere with the target's grasp; when none does, the table is clear; else move
 # the first of them to the minimum of its potential field (relocate_one.yaml) and perceive again.
-# At most max_relocations moves; then grasp and lift the target (grasp_target.yaml). With
+# At most max_relocations moves; then grasp and lift the target (grasp_target.yaml), at most
+# max_grasps times, perceiving again before each attempt after the first. With
 # relocate: false nothing is moved (the no_relocation baseline): the grasp is tried as things are.
 tree: clear_then_grasp
 description: Detect the target; move each obstacle in the way of its grasp to its potential field's minimum, perceiving again after each move; grasp and lift the target (paper B).
@@ -14,8 +15,10 @@ params:
   relocate: {type: bool, default: true, description: "false: grasp without moving anything (the no_relocation baseline)"}
   max_relocations: {type: int, default: 6, description: "relocation attempts at most (a failed one counts)"}
   max_cycles: {type: int, default: 10, description: "perceive-decide cycles at most (a failed move is retried from a new perception)"}
+  max_grasps: {type: int, default: 2, description: "grasp attempts at most; after a failed one (no plan, closed on nothing, slipped) the table is perceived again"}
 blackboard:
   relocations: 0
+  grasps: 0
   clear: false
   stuck: false
   gave_up: false
@@ -96,4 +99,21 @@ root:
           children:
             - Check: {name: Cleared, value: "{clear}", expected: true}
             - Failure: {name: NotCleared, message: "{why}"}
-      - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}"}}
+      # A grasp that slipped or closed on nothing may have moved the target: each attempt after the
+      # first plans from a new perception (the first uses the cycle's last one).
+      - retry:
+          name: GraspAttempts
+          attempts: $max_grasps
+          child:
+            sequence:
+              name: GraspAttempt
+              memory: true
+              children:
+                - selector:
+                    name: FreshView
+                    memory: true
+                    children:
+                      - Check: {name: FirstAttempt, value: "{grasps}", op: "==", expected: 0}
+                      - PerceiveTable: {name: PerceiveAgain, camera: overhead, target: $target, estimate: "{estimate}"}
+                - Increment: {name: CountGrasp, value: "{grasps}", result: "{grasps}"}
+                - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}"}}

@@ -37,8 +37,10 @@ def test_clear_then_grasp_takes_only_the_detectors_classes_and_known_policies_at
         assert load_tree("clear_then_grasp", params={"target": target}).resolved.params["target"] == target
     with pytest.raises(TreeError) as raised:
         load_tree("clear_then_grasp", params={"target": "pear"})
-    (diagnostic,) = raised.value.diagnostics
-    assert str(diagnostic.location).startswith("clear_then_grasp.yaml:") or "clear_then_grasp.yaml:" in str(diagnostic.location)
-    assert "port 'target' of PerceiveTable (from $target) must be one of 'apple', 'banana', 'cup', 'bottle', got str 'pear'" in diagnostic.message
+    diagnostics = raised.value.diagnostics
+    assert len(diagnostics) == 2  # both PerceiveTable nodes (the cycle's, the grasp retry's) take $target
+    for diagnostic in diagnostics:
+        assert "clear_then_grasp.yaml:" in str(diagnostic.location)
+        assert "port 'target' of PerceiveTable (from $target) must be one of 'apple', 'banana', 'cup', 'bottle', got str 'pear'" in diagnostic.message
     with pytest.raises(TreeError, match="must be one of 'apf', 'random', 'nearest', got str 'middle'"):
         load_tree("clear_then_grasp", params={"placement": "middle"})
