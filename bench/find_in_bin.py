@@ -371,10 +371,11 @@ def goal_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, An
 
 # -- timing stages (pure) -------------------------------------------------------------------
 
-PERCEPTION_TYPES = frozenset({"Perceive", "VerifyHeld"})
-"""Node types whose own time is perception."""
-PLANNING_TYPES = frozenset({"SelectLiftable"})
-"""Node types whose own time is planning, besides those named ``Plan*``."""
+PERCEPTION_TYPES = frozenset({"Perceive", "VerifyHeld", "PerceiveTable"})
+"""Node types whose own time is perception (paper A's and paper B's)."""
+PLANNING_TYPES = frozenset({"SelectLiftable", "FindInterfering"})
+"""Node types whose own time is planning, besides those named ``Plan*`` (FindInterfering checks
+the target's grasp candidates in the planning scene)."""
 
 
 def stage_of(node_type: str) -> Stage:

@@ -146,8 +146,11 @@ def test_choose_target_is_seeded_and_respects_hidden() -> None:
 
 
 def test_node_types_map_to_stages() -> None:
-    assert [stage_of(t) for t in ("Perceive", "VerifyHeld")] == ["perception", "perception"]
-    assert {stage_of(t) for t in ("PlanSuction", "PlanSweep", "PlanPlaceAside", "PlanHome", "SelectLiftable")} == {"planning"}
+    assert [stage_of(t) for t in ("Perceive", "VerifyHeld", "PerceiveTable")] == ["perception"] * 3
+    assert {
+        stage_of(t)
+        for t in ("PlanSuction", "PlanSweep", "PlanPlaceAside", "PlanHome", "SelectLiftable", "FindInterfering", "PlanGrasp", "PlanRelocation")
+    } == {"planning"}
     assert {stage_of(t) for t in ("ExecuteTrajectory", "TargetFound", "sequence", "mock of Perceive")} == {"executive"}
 
 
