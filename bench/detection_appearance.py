@@ -62,9 +62,15 @@ DISTRACTOR_SHAPES: dict[str, tuple[str, ...]] = {"train": ("box", "cylinder", "s
 TABLE_TEXTURES: dict[str, tuple[str, ...]] = {"train": ("solid", "wood", "mottled"), "heldout": ("tiles", "granite", "weave")}
 """The table textures of each family (disjoint)."""
 
-DISTRACTOR_HUES: dict[str, tuple[HueRange, ...]] = {"train": ((190.0, 280.0),), "heldout": ((280.0, 330.0), (150.0, 185.0))}
+DISTRACTOR_HUES: dict[str, tuple[HueRange, ...]] = {
+    "train": ((110.0, 150.0), (185.0, 280.0), (330.0, 342.0)),
+    "heldout": ((280.0, 330.0), (150.0, 185.0)),
+}
 """Hue ranges of the distractors' colours per family: away from the apple's and banana's hues (red,
-orange-yellow, yellow-green), disjoint between the families."""
+orange-yellow, yellow-green), disjoint between the families. The training ranges surround the
+held-out ones on the hue circle: with blues and purples alone (generator version 1) the detector
+learnt "a blue or purple cylinder is a distractor, any other is a cup" and took 239 held-out
+distractors for cups at a score of 0.3 or more; it must tell them by shape."""
 
 DISTRACTOR_GREYS: dict[str, tuple[tuple[float, float], ...]] = {"train": ((0.35, 0.75),), "heldout": ((0.08, 0.3), (0.8, 0.97))}
 """Value ranges of the distractors' greys per family (disjoint)."""

@@ -13,7 +13,7 @@ overhead camera at 960 x 540 (``KINECT_V2_COLOUR_QHD``):
   stand around a random cluster centre, about a third touching an object placed before (a gap of
   0.5-4 mm between their footprints), none overlapping;
 - **distractors**: 0 to 5 shapes that are none of the classes, in their family's colours:
-  training boxes, cylinders and spheres; held-out capsules, cones and hexagonal prisms, in hue
+  training boxes (half of them in the table world's own box colours), cylinders and spheres; held-out capsules, cones and hexagonal prisms, in hue
   and grey ranges disjoint from the training ones (:mod:`~.detection_appearance`);
 - **the table top** in a procedural texture of its family (training: solid, wood, mottled;
   held-out: tiles, granite, weave), now and then the simulation's own grey;
@@ -80,8 +80,13 @@ __all__ = [
 Split: TypeAlias = Literal["train", "heldout"]
 FloatArray: TypeAlias = NDArray[np.float64]
 
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 """Bumped whenever the images a seed gives change: a cache of another version is refused."""
+
+SIM_BOX_SHARE = 0.5
+"""Share of the training boxes coloured as the table world's own obstacle boxes (``PALETTES["box"]``:
+cardboard, teal, orange): the episodes' scenes have them beside the classes, and an orange box
+outside the distractors' hues was taken for a cup at 0.93 (generator version 1)."""
 
 VIEWS_PER_SCENE = 2
 """Images rendered of each scene (new light and camera pose each)."""
@@ -198,7 +203,8 @@ def sample_layout(
         split: which family the distractors come from.
         class_vertices: each class's mesh vertices (N, 3), m, object frame (origin at the bottom centre).
         table_bounds: ``((x_min, x_max), (y_min, y_max))`` of the table top, m.
-        palettes: the simulation's named colours of each class (some objects take one of them).
+        palettes: the simulation's named colours of each class and of its obstacle boxes (``box``;
+            some objects take one of them).
     """
     family = family_of(split)
     shapes = look.DISTRACTOR_SHAPES[family]
@@ -230,7 +236,11 @@ def sample_layout(
             size = _distractor_size(name, rng)
             rotation = yaw @ _distractor_rotation(name, rng)
             vertices = look.primitive_mesh(name, size).vertices
-            colour = look.distractor_colour(family, rng)
+            if name == "box" and family == "train" and rng.random() < SIM_BOX_SHARE:
+                options = palettes["box"]  # the table world's own obstacle boxes (cardboard, teal, orange)
+                colour = options[int(rng.integers(len(options)))]
+            else:
+                colour = look.distractor_colour(family, rng)
             texture = int(rng.integers(2**31)) if rng.random() < 0.3 else None
             kind = "distractor"
         turned = vertices @ rotation.T
@@ -376,7 +386,7 @@ class SceneRenderer:
             self.class_vertices[name] = vertices
             mesh = look.with_cylindrical_uv(*table_world.crease_normals(vertices, triangles))
             self.class_files[name] = look.write_obj(self.dir / f"{name}.obj", mesh)
-        self.palettes = {name: list(table_world.PALETTES[name].values()) for name in CLASSES}
+        self.palettes = {name: list(table_world.PALETTES[name].values()) for name in (*CLASSES, "box")}
         (cx, cy), (sx, sy) = self.table_geometry.center_xy, self.table_geometry.size_xy
         self.table_bounds = ((cx - sx / 2, cx + sx / 2), (cy - sy / 2, cy + sy / 2))
         self._files = 0

@@ -54,7 +54,7 @@ def class_vertices() -> dict[str, np.ndarray]:
 
 @pytest.mark.parametrize("split", ["train", "heldout"])
 def test_layouts_rest_on_the_table_without_overlaps(split: str, class_vertices: dict[str, np.ndarray]) -> None:
-    palettes = {c: [(1.0, 0.0, 0.0)] for c in CLASSES}
+    palettes = {c: [(1.0, 0.0, 0.0)] for c in (*CLASSES, "box")}
     shapes = set(look.DISTRACTOR_SHAPES[split])
     for seed in range(15):
         layout = sample_layout(np.random.default_rng(seed), split, class_vertices, TABLE, palettes)  # type: ignore[arg-type]
@@ -88,7 +88,9 @@ def test_distractor_colours_of_the_two_families_are_disjoint() -> None:
 
     train_hues, train_greys = draw("train")
     held_hues, held_greys = draw("heldout")
-    assert all(190.0 - 1e-6 <= h <= 280.0 + 1e-6 for h in train_hues)
+    eps = 1e-6
+    assert all(110.0 - eps <= h <= 150.0 + eps or 185.0 - eps <= h <= 280.0 + eps or 330.0 - eps <= h <= 342.0 + eps for h in train_hues)
+    assert not any(150.0 + eps < h < 185.0 - eps or 280.0 + eps < h < 330.0 - eps for h in train_hues)  # the held-out hues are not trained on
     assert all(150.0 - 1e-6 <= h <= 185.0 + 1e-6 or 280.0 - 1e-6 <= h <= 330.0 + 1e-6 for h in held_hues)
     assert sum(h > 280.0 for h in held_hues) > 0
     assert sum(h < 185.0 for h in held_hues) > 0

@@ -20,7 +20,7 @@ CLI = [str(Path(sys.executable).with_name("clutterbt"))]
 HELDOUT_IMAGES = 16
 """Held-out images the weights are checked on (8 scenes)."""
 
-MIN_MAP = 0.62
+MIN_MAP = 0.66
 """Least mAP@0.5 of the shipped weights on those images (measured: see the test's docstring)."""
 
 
@@ -31,7 +31,7 @@ def heldout(tmp_path_factory: pytest.TempPathFactory) -> list[LabelledImage]:
 
 
 def test_the_shipped_weights_load_offline_and_keep_their_map(heldout: list[LabelledImage]) -> None:
-    """The first 16 held-out images: measured mAP@0.5 0.696 with the shipped weights; the bar is a little below."""
+    """The first 16 held-out images: measured mAP@0.5 0.754 with the shipped weights; the bar is a little below."""
     assert default_weights_path().is_file()
     assert default_weights_path().stat().st_size < 4_000_000
     detector = Detector.load(score_threshold=EVAL_SCORE_THRESHOLD)
