@@ -66,6 +66,24 @@ class Backend(Protocol):
         ...
 
 
+@runtime_checkable
+class EndChecks(Protocol):
+    """A backend that can check its robot's state when a run ends (optional; the runner calls it if present).
+
+    The checks are the backend's to define (the robot's tools and arms); the executive only writes
+    them into ``summary.json`` under ``invariants`` and says when one fails.
+    """
+
+    def end_checks(self, success: bool) -> list[dict[str, Any]]:
+        """Checks of the robot's state at the end of a run that ended in SUCCESS (``success``) or not.
+
+        Returns:
+            One ``{"name": str, "holds": bool, "detail": str}`` per check. The backend may let a
+            little of its clock pass first, so that a motion cancelled by a halt comes to rest.
+        """
+        ...
+
+
 def create_backend(name: str, options: Mapping[str, Any]) -> Backend:
     """Create the backend registered as ``name`` with ``options``.
 

@@ -52,3 +52,16 @@ class UsageError(ClutterbtError):
 
 class RegistryError(ClutterbtError):
     """A node type, backend, command or benchmark could not be registered or found."""
+
+
+class BackendFailure(ClutterbtError):
+    """A backend call failed on the robot's side (a device raised, a command could not be sent).
+
+    Not a bug and not the user's input: the run ends FAILURE with this message as its reason
+    (exit code 1), the running nodes halted, the log and summary written. Backends raise it (or a
+    subclass) for device errors so that the executive can tell them from a node's bug (ERROR).
+    """
+
+
+class BackendDisconnected(BackendFailure):
+    """The backend lost its robot: every later call fails the same way."""

@@ -160,6 +160,37 @@ class Failure(_Constant):
         return self.STATUS
 
 
+class Conclude(Node):
+    """Ends with `status` (SUCCESS or FAILURE) and `message` as the reason, its `{a}`, `{b}`, `{c}` filled from the ports of those names.
+
+    How a tree states its outcome in the task's words: ``message: "holding the target after {a} lifts
+    and {b} sweeps"``, ``a: "{lifts}"``, ``b: "{sweeps}"``. Fields follow Python's ``str.format``
+    (``{a[colour]}`` reads an item of a mapping); a field that cannot be filled leaves the message
+    as written, with what went wrong after it, so a reason is never lost.
+    """
+
+    INPUT_PORTS = {
+        "status": PortInformation(str, description="SUCCESS or FAILURE"),
+        "message": PortInformation(str, description="the reason, with optional {a}, {b}, {c} fields"),
+        "a": PortInformation(object, required=False, default_value="", description="the value of {a}"),
+        "b": PortInformation(object, required=False, default_value="", description="the value of {b}"),
+        "c": PortInformation(object, required=False, default_value="", description="the value of {c}"),
+    }
+    OUTPUT_PORTS = {}
+
+    def update(self) -> Status:
+        status = parse_status(str(self.get_input("status")))
+        if status is Status.RUNNING:
+            return self.fail("Conclude's status must be SUCCESS or FAILURE, not RUNNING")
+        template = str(self.get_input("message"))
+        try:
+            message = template.format(a=self.get_input("a"), b=self.get_input("b"), c=self.get_input("c"))
+        except (KeyError, IndexError, ValueError, AttributeError, TypeError) as error:
+            message = f"{template} (could not fill it: {type(error).__name__}: {error})"
+        self.feedback_message = message
+        return status
+
+
 class Running(_Constant):
     """Always running (until halted)."""
 
@@ -231,7 +262,7 @@ class Scripted(ScriptedBase):
     OUTPUT_PORTS = {}
 
 
-BUILTIN_NODES: tuple[type[Node], ...] = (Wait, Log, Set, Check, Increment, Success, Failure, Running, Scripted)
+BUILTIN_NODES: tuple[type[Node], ...] = (Wait, Log, Set, Check, Increment, Success, Failure, Conclude, Running, Scripted)
 
 
 def register(registry: NodeRegistry) -> None:

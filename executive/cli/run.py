@@ -29,6 +29,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="PROFILE",
         help="the backend's physics profile, passed to it as its option physics (sim: reference, the default, or fast; see docs/backends.md)",
     )
+    parser.add_argument(
+        "--faults",
+        type=Path,
+        metavar="FILE",
+        help="inject the faults of FILE: the backend runs inside the 'faults' wrapper backend (see docs/faults.md)",
+    )
     parser.add_argument("--clock", choices=("wall", "virtual"), default="wall", help="clock for runs without a backend (default: wall)")
     parser.add_argument("--tick-period", type=positive_float, help=f"seconds between ticks (default: the tree's, else {DEFAULT_TICK_PERIOD})")
     parser.add_argument("--max-duration", type=positive_float, help="stop after this many seconds of the run's clock")
@@ -60,6 +66,12 @@ def run(args: argparse.Namespace) -> int:
     backend = args.backend or loaded.resolved.run.backend
     if backend is None and (args.backend_opt or args.gui or args.physics is not None):
         raise UsageError("--backend-opt/--gui/--physics need a backend: give --backend NAME")
+    if backend is None and args.faults is not None:
+        raise UsageError("--faults needs a backend to inject faults into: give --backend NAME")
+    if args.faults is not None:
+        # The executive knows no robot: it hands the file to the backend registered as 'faults', which wraps the one asked for.
+        options = {**options, "backend": backend, "faults": str(args.faults)}
+        backend = "faults"
     if backend is None:
         options.pop("seed", None)  # a run without a backend has nothing to seed; the summary says so
     out = args.out or default_out_dir(loaded.name)

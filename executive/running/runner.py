@@ -24,7 +24,8 @@ from types import FrameType, TracebackType
 from typing import Any
 
 import py_trees
-from clutterbt.executive.errors import UsageError
+from clutterbt.executive.backend import EndChecks
+from clutterbt.executive.errors import BackendFailure, UsageError
 from clutterbt.executive.render import RenderError, dot_available, render_to
 from clutterbt.executive.report import report_failed, write_report
 from clutterbt.executive.resources import RunResources
@@ -66,6 +67,13 @@ class RunResult:
     """The run could not go on because of the user's input (e.g. a node needs a backend and there is none)."""
     timing: dict[str, Any] = field(default_factory=dict)
     """Where the wall time went: each node's own seconds, the clock's ``advance`` (:meth:`.timing.RunTiming.to_json`)."""
+    invariants: list[dict[str, Any]] = field(default_factory=list)
+    """The end-of-run checks (:func:`end_invariants`): ``{"name", "holds", "detail"}`` each."""
+
+    @property
+    def invariants_hold(self) -> bool:
+        """Whether every end-of-run check held."""
+        return all(bool(check.get("holds")) for check in self.invariants)
 
     @property
     def exit_code(self) -> int:
@@ -220,6 +228,12 @@ class Runner:
                 start_clock = self.clock.now()
                 self.log.emit("start", tick_period=self.settings.tick_period, max_duration=self.settings.max_duration)
                 outcome, reason = self._loop(start_clock)
+            except BackendFailure as error:
+                # The robot's side failed (a device raised, the link dropped): a FAILURE of the run, not a bug.
+                outcome, reason = "FAILURE", self._describe_backend_failure(error)
+                self.log.emit("error", message=reason, traceback=_last_frames(error))
+                self._safe_record()
+                self._safe_halt(reason)
             except Exception as error:  # noqa: BLE001 - any node failure must still leave a log and summary
                 outcome, reason = "ERROR", self._describe_error(error)
                 bad_input = isinstance(error, UsageError)
@@ -230,8 +244,19 @@ class Runner:
                 wall = time.monotonic() - started_wall
                 clock_time = self._safe_now() - start_clock
                 timing = self.timing_json()
+                invariants = self._end_invariants(outcome, reason)
                 result = RunResult(
-                    outcome, reason, self.ticks, clock_time, wall, self.settings.out_dir, self.statuses(), dict(self.actions), bad_input, timing
+                    outcome,
+                    reason,
+                    self.ticks,
+                    clock_time,
+                    wall,
+                    self.settings.out_dir,
+                    self.statuses(),
+                    dict(self.actions),
+                    bad_input,
+                    timing,
+                    invariants,
                 )
                 self._shutdown_nodes()
                 self.log.emit("end", outcome=outcome, reason=reason, ticks=self.ticks, clock_time=clock_time, wall_time=wall, timing=verbatim(timing))
@@ -290,6 +315,34 @@ class Runner:
             return status.name.lower()
         path, message = culprit
         return f"{path}: {message}" if message else f"{status.name.lower()} at {path}"
+
+    def _end_invariants(self, outcome: str, reason: str) -> list[dict[str, Any]]:
+        """The end-of-run checks: no node RUNNING, an outcome with a reason, then the backend's own (:class:`EndChecks`).
+
+        Each failed check is also logged as a ``warning`` event. A backend whose checks raise (a
+        disconnected robot) gives one failed check saying so, never an exception.
+        """
+        running = [path for path, status in self.statuses().items() if status == "RUNNING"]
+        checks: list[dict[str, Any]] = [
+            {"name": "no_node_running", "holds": not running, "detail": ", ".join(running) or "every node stopped"},
+            {"name": "outcome_with_reason", "holds": bool(outcome) and bool(reason.strip()), "detail": f"{outcome}: {reason}"},
+        ]
+        if isinstance(self.backend, EndChecks):
+            try:
+                checks.extend(self.backend.end_checks(outcome == "SUCCESS"))
+            except Exception as error:  # noqa: BLE001 - a dead backend must not hide the summary
+                checks.append(
+                    {"name": "backend_checked", "holds": False, "detail": f"the backend could not be checked: {type(error).__name__}: {error}"}
+                )
+        for check in checks:
+            if not check.get("holds"):
+                self.log.emit("warning", message=f"end-of-run check {check.get('name')} failed: {check.get('detail')}")
+        return checks
+
+    def _describe_backend_failure(self, error: BackendFailure) -> str:
+        node = _raising_node(error.__traceback__, set(self._index))
+        where = self._paths[self._index[id(node)]] if node is not None else "the backend"
+        return f"{where}: the robot failed: {error}"
 
     def _describe_error(self, error: BaseException) -> str:
         node = _raising_node(error.__traceback__, set(self._index))
@@ -379,6 +432,8 @@ class Runner:
             "events": dict(sorted(self.log.counts.items())),
             "timing": result.timing,
             "warnings": warnings,
+            "invariants": result.invariants,
+            "invariants_hold": result.invariants_hold,
         }
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
         try:
