@@ -5,6 +5,10 @@
 # (lift_and_verify.yaml; a wrong object is put aside); else, or when the lift cannot be made, sweep
 # (sweep.yaml). The cycle repeats until the target is held, within max_lifts lifts and max_sweeps
 # sweeps (the paper's limits); when neither is left the search ends at once, FAILURE saying so.
+# Faults that repeat end the search early, as a careful operator would, instead of spending the
+# budget: `max_dry_seals` lifts in a row whose vacuum did not seal ("check the vacuum supply"), or
+# `max_bad_frames` captures in a row the camera could not deliver a usable frame for. Every outcome's
+# reason is said in the task's words (Conclude).
 tree: find_in_bin
 description: Perceive; lift and verify the target when P >= threshold, else sweep; repeat until it is held (paper A, Fig. 4).
 params:
@@ -14,12 +18,16 @@ params:
   max_sweeps: {type: int, default: 10, description: "sweeps before giving up (paper: 10)"}
   max_lifts: {type: int, default: 20, description: "lift attempts before giving up (paper: 20)"}
   max_cycles: {type: int, default: 31, description: "perceive-act cycles at most: max_sweeps + max_lifts + 1"}
+  max_dry_seals: {type: int, default: 3, description: "lifts in a row without a seal before the search stops (the vacuum supply is suspect)"}
+  max_bad_frames: {type: int, default: 3, description: "captures in a row without a usable frame before the search stops (the camera is suspect)"}
 blackboard:
   aside_spots: []
   sweeps: 0
   lifts: 0
   done: false
   gave_up: false
+  dry_seals: 0
+  camera_failed: false
 run:
   tick_period: 0.05
   max_duration: 1800
@@ -36,11 +44,21 @@ root:
               name: Cycle
               memory: true
               children:
-                - Perceive: {camera: head, scene: "{scene}"}
+                - selector:
+                    name: PerceiveOrStop
+                    memory: true
+                    children:
+                      - retry:
+                          name: UsableFrame
+                          attempts: $max_bad_frames
+                          child:
+                            Perceive: {camera: head, scene: "{scene}"}
+                      - Set: {name: CameraFailed, value: true, output: "{camera_failed}"}
                 - selector:
                     name: LiftElseSweep
                     memory: true
                     children:
+                      - Check: {name: NoSceneToActOn, value: "{camera_failed}", expected: true}
                       - sequence:
                           name: TryLift
                           memory: true
@@ -48,7 +66,9 @@ root:
                             - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
                             - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
                             - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
-                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}"}}
+                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}", dry_seals: "{dry_seals}"}}
+                      # The vacuum did not seal on max_dry_seals lifts in a row: stop the search (the outcome says why).
+                      - Check: {name: SuctionSuspect, value: "{dry_seals}", op: ">=", expected: $max_dry_seals}
                       - sequence:
                           name: TrySweep
                           memory: true
@@ -71,9 +91,33 @@ root:
                     children:
                       - Check: {name: TargetHeld, value: "{done}", expected: true}
                       - Check: {name: OutOfActions, value: "{gave_up}", expected: true}
-      - selector:
+                      - Check: {name: StopForSuction, value: "{dry_seals}", op: ">=", expected: $max_dry_seals}
+                      - Check: {name: StopForCamera, value: "{camera_failed}", expected: true}
+      # The outcome, in the task's words: a fault that stopped the search, else held, else out of budget.
+      - sequence:
           name: Outcome
           memory: true
           children:
-            - Check: {name: Held, value: "{done}", expected: true}
-            - Failure: {name: GaveUp, message: "gave up: no lift or sweep left within the limits (max_lifts, max_sweeps)"}
+            - selector:
+                name: NotForSuction
+                memory: true
+                children:
+                  - Check: {name: SealsWorked, value: "{dry_seals}", op: "<", expected: $max_dry_seals}
+                  - Conclude: {name: NoSeal, status: FAILURE, message: "suction did not seal on {a} lifts in a row: check the vacuum supply", a: "{dry_seals}"}
+            - selector:
+                name: NotForCamera
+                memory: true
+                children:
+                  - Check: {name: FramesWorked, value: "{camera_failed}", expected: false}
+                  - Conclude: {name: NoUsableFrame, status: FAILURE, message: "the head camera gave no usable frame on {a} captures in a row: check the camera and its driver", a: $max_bad_frames}
+            - selector:
+                name: HeldOrGaveUp
+                memory: true
+                children:
+                  - sequence:
+                      name: Held
+                      memory: true
+                      children:
+                        - Check: {name: TargetIsHeld, value: "{done}", expected: true}
+                        - Conclude: {name: Holding, status: SUCCESS, message: "holding the target (model {a[model]}) after {b} lifts and {c} sweeps", a: $target, b: "{lifts}", c: "{sweeps}"}
+                  - Conclude: {name: GaveUp, status: FAILURE, message: "gave up: {a} lifts and {b} sweeps used, the target not held", a: "{lifts}", b: "{sweeps}"}

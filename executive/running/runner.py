@@ -314,6 +314,8 @@ class Runner:
         if culprit is None:
             return status.name.lower()
         path, message = culprit
+        if message and self.built.types.get(path) == "Conclude":
+            return message  # the tree states its outcome in the task's words: that is the whole reason
         return f"{path}: {message}" if message else f"{status.name.lower()} at {path}"
 
     def _end_invariants(self, outcome: str, reason: str) -> list[dict[str, Any]]:

@@ -15,6 +15,7 @@ from clutterbt.executive.loading.ptypes import one_of
 from clutterbt.executive.runlog import verbatim
 from clutterbt.skills.clear_then_grasp.types import CLASSES, TableEstimate
 from clutterbt.skills.core.nodes.base import RobotNode
+from clutterbt.skills.core.perception.frames import checked_capture
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
@@ -59,7 +60,9 @@ class PerceiveTable(RobotNode):
         if name not in cameras:
             return self.fail(f"unknown camera '{name}': the backend has {', '.join(sorted(cameras)) or 'none'}")
         target = str(self.get_input("target"))
-        frame = cameras[name].capture()
+        frame, problem = checked_capture(cameras[name], self.clock.now())
+        if frame is None:
+            return self.fail(problem)
         joints = self.joint_positions()
         min_score = float(self.get_input("min_score"))
         detections = [d for d in self.detector().detect(frame.rgb) if d.score >= min_score]

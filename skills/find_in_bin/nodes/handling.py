@@ -19,6 +19,7 @@ from clutterbt.backends.types import ActionStatus, JointTrajectory, RGBDFrame
 from clutterbt.executive.runlog import verbatim
 from clutterbt.skills.core.nodes.base import ActionNode, PlannerNode
 from clutterbt.skills.core.nodes.suction import SEALED_BELOW_KPA
+from clutterbt.skills.core.perception.frames import checked_capture
 from clutterbt.skills.core.planning.commands import PlanFailure
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
 from py_trees.common import Status
@@ -271,7 +272,9 @@ class VerifyHeld(ActionNode, PlannerNode):
         suction = self.backend.suction
         if suction is not None and suction.pressure_kpa() >= SEALED_BELOW_KPA:
             return self.fail(f"lost the object on the way to the camera (nozzle at {suction.pressure_kpa():.0f} kPa)")
-        frame = self.backend.cameras[str(self.get_input("camera"))].capture()
+        frame, problem = checked_capture(self.backend.cameras[str(self.get_input("camera"))], self.clock.now())
+        if frame is None:
+            return self.fail(f"cannot verify the held object: {problem}")
         tool_pose = self.arm(arm).tool_pose()
         view = identify_held(frame, held_object_centre(tool_pose, self._offset), tool_pose=tool_pose)
         self._views.append(view)

@@ -14,6 +14,7 @@ from typing import Any
 from clutterbt.executive.node import Node
 from clutterbt.executive.runlog import verbatim
 from clutterbt.skills.core.nodes.base import RobotNode
+from clutterbt.skills.core.perception.frames import checked_capture
 from clutterbt.skills.find_in_bin.perception.pipeline import PerceptionError, PerceptionParams, estimate_scene
 from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneEstimate
 from py_trees.common import Status
@@ -28,7 +29,8 @@ class Perceive(RobotNode):
     Runs :func:`~clutterbt.skills.find_in_bin.perception.pipeline.estimate_scene` with `method` (``proposed``
     or ``no_occlusion_aware``) and `colour_prior` in one tick (capture is immediate), inside the container of the
     backend's workspace. FAILURE, with the reason as feedback, for an unknown camera, a workspace without a
-    container, or a frame perception cannot use.
+    container, a frame that cannot be used (dropped, no depth, black, stale, of the wrong size:
+    :func:`~clutterbt.skills.core.perception.frames.frame_problem`), or one perception cannot make sense of.
     """
 
     INPUT_PORTS = {
@@ -50,7 +52,9 @@ class Perceive(RobotNode):
         workspace = self.backend.workspace
         if workspace.container is None:
             return self.fail("perception needs a container to look into, and the backend's workspace has none")
-        frame = cameras[name].capture()
+        frame, problem = checked_capture(cameras[name], self.clock.now())
+        if frame is None:
+            return self.fail(problem)
         try:
             params = PerceptionParams(colour_prior=bool(self.get_input("colour_prior")))
             scene = estimate_scene(frame, workspace=workspace, method=str(self.get_input("method")), params=params)
