@@ -22,7 +22,7 @@ import numpy as np
 
 from .protocols import RobotBackend
 
-__all__ = ["AT_REST", "HOME_TOLERANCE", "OPEN_FRACTION", "SETTLE_S", "Invariant", "end_of_run_invariants", "settle"]
+__all__ = ["AT_REST", "HOME_TOLERANCE", "OPEN_FRACTION", "SETTLE_S", "Invariant", "end_checks", "end_of_run_invariants", "settle"]
 
 AT_REST = 1e-3
 """A joint slower than this is at rest, rad/s (m/s)."""
@@ -100,3 +100,9 @@ def end_of_run_invariants(backend: RobotBackend, success: bool, gripper_open_wid
             places.append(f"{name} {'home' if off <= HOME_TOLERANCE else f'stopped {off:.2f} rad from home'}")
         checks.append(Invariant("arms_safe_after_failure", speed < AT_REST, ", ".join(places) or "no arm"))
     return checks
+
+
+def end_checks(backend: RobotBackend, success: bool, gripper_open_width: float | None = None) -> list[dict[str, Any]]:
+    """What a backend's ``end_checks`` returns (:class:`clutterbt.executive.backend.EndChecks`): :func:`settle`, then the invariants as JSON."""
+    settle(backend)
+    return [check.to_json() for check in end_of_run_invariants(backend, success, gripper_open_width)]

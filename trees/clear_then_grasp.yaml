@@ -5,6 +5,9 @@
 # the first of them to the minimum of its potential field (relocate_one.yaml) and perceive again.
 # At most max_relocations moves; then grasp and lift the target (grasp_target.yaml). With
 # relocate: false nothing is moved (the no_relocation baseline): the grasp is tried as things are.
+# The final grasp gets max_grasps attempts. Fingers that close on nothing max_empty_grasps times in
+# a row (relocations and grasps alike) end the run early, saying so; every outcome's reason is said
+# in the task's words (Conclude).
 tree: clear_then_grasp
 description: Detect the target; move each obstacle in the way of its grasp to its potential field's minimum, perceiving again after each move; grasp and lift the target (paper B).
 params:
@@ -14,11 +17,14 @@ params:
   relocate: {type: bool, default: true, description: "false: grasp without moving anything (the no_relocation baseline)"}
   max_relocations: {type: int, default: 6, description: "relocation attempts at most (a failed one counts)"}
   max_cycles: {type: int, default: 10, description: "perceive-decide cycles at most (a failed move is retried from a new perception)"}
+  max_grasps: {type: int, default: 2, description: "attempts at the final grasp"}
+  max_empty_grasps: {type: int, default: 2, description: "closes in a row on nothing before the run stops (the fingers or the perception are suspect)"}
 blackboard:
   relocations: 0
   clear: false
   stuck: false
   gave_up: false
+  empty_grasps: 0
   why: "gave up: the search for a clear grasp ended without one"
 run:
   backend_options: {world: table}
@@ -58,6 +64,12 @@ root:
                     children:
                       - Check: {name: IsStuck, value: "{stuck}", expected: true}
                       - sequence:
+                          name: FingersSuspect
+                          memory: true
+                          children:
+                            - Check: {name: EmptyGrasps, value: "{empty_grasps}", op: ">=", expected: $max_empty_grasps}
+                            - Set: {name: StopForFingers, value: true, output: "{gave_up}"}
+                      - sequence:
                           name: Clear
                           memory: true
                           children:
@@ -75,7 +87,7 @@ root:
                           children:
                             - Check: {name: RelocationsLeft, value: "{relocations}", op: "<", expected: $max_relocations}
                             - Increment: {name: CountRelocation, value: "{relocations}", result: "{relocations}"}
-                            - subtree: {file: relocate_one, name: RelocateOne, ports: {estimate: "{estimate}", obstacle: "{obstacle}", placement: $placement}}
+                            - subtree: {file: relocate_one, name: RelocateOne, ports: {estimate: "{estimate}", obstacle: "{obstacle}", placement: $placement, empty_grasps: "{empty_grasps}"}}
                       - sequence:
                           name: OutOfRelocations
                           memory: true
@@ -89,11 +101,43 @@ root:
                     children:
                       - Check: {name: IsClear, value: "{clear}", expected: true}
                       - Check: {name: GaveUp, value: "{gave_up}", expected: true}
-      # Clear: grasp (its own failure is the run's reason); not clear: stop, saying why.
+      # The outcome, in the task's words: fingers that close on nothing, a table never cleared, a grasp
+      # that failed every attempt, or the target held.
+      - selector:
+          name: NotForFingers
+          memory: true
+          children:
+            - Check: {name: FingersWorked, value: "{empty_grasps}", op: "<", expected: $max_empty_grasps}
+            - Conclude: {name: ClosedOnNothing, status: FAILURE, message: "the gripper closed on nothing on {a} grasps in a row: check the fingers and the target's position", a: "{empty_grasps}"}
       - selector:
           name: EnsureClear
           memory: true
           children:
             - Check: {name: Cleared, value: "{clear}", expected: true}
-            - Failure: {name: NotCleared, message: "{why}"}
-      - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}"}}
+            - Conclude: {name: NotCleared, status: FAILURE, message: "{why}"}
+      - selector:
+          name: GraspOrSay
+          memory: true
+          children:
+            - retry:
+                name: GraspAttempts
+                attempts: $max_grasps
+                child:
+                  sequence:
+                    name: Attempt
+                    memory: true
+                    children:
+                      - Check: {name: FingersTrusted, value: "{empty_grasps}", op: "<", expected: $max_empty_grasps}
+                      - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}", empty_grasps: "{empty_grasps}"}}
+            - sequence:
+                name: Explain
+                memory: true
+                children:
+                  - selector:
+                      name: NotForFingersAtTheGrasp
+                      memory: true
+                      children:
+                        - Check: {name: FingersStillWorked, value: "{empty_grasps}", op: "<", expected: $max_empty_grasps}
+                        - Conclude: {name: ClosedOnNothingAtTheGrasp, status: FAILURE, message: "the gripper closed on nothing on {a} grasps in a row: check the fingers and the target's position", a: "{empty_grasps}"}
+                  - Conclude: {name: GraspFailed, status: FAILURE, message: "could not hold the {a}: {b} grasp attempts failed (see the first failure in the log)", a: $target, b: $max_grasps}
+      - Conclude: {name: Holding, status: SUCCESS, message: "holding the {a} after {b} relocations", a: $target, b: "{relocations}"}

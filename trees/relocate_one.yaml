@@ -5,37 +5,63 @@
 # arm brought home first, so the includer can perceive again.
 tree: relocate_one
 description: Grasp an obstacle, carry it to its placement policy's spot, let go, go home.
+params:
+  max_relocate_s: {type: float, default: 120.0, description: "seconds one relocation may take before it is halted (a motion that never ends)"}
 ports:
   estimate: {direction: in, description: "the perceived table (the obstacle where it stands)"}
   obstacle: {direction: in, type: int, description: "the id of the obstacle to move"}
   placement: {direction: in, choices: [apf, random, nearest], default: apf, description: "where the obstacle goes: apf, random or nearest"}
+  empty_grasps: {direction: inout, type: int, required: false, default: 0, description: "closes in a row that found nothing between the fingers; a grasp resets it"}
 root:
   selector:
     name: RelocateOrRecover
     memory: true
     children:
-      - sequence:
-          name: Relocate
-          memory: true
-          children:
-            - PlanGrasp: {arm: arm, estimate: "{estimate}", object: "{obstacle}", approach: "{approach}", lift: "{lift}", width: "{width}", grasp: "{grasp}"}
-            - OpenGripper: {name: OpenFirst}
-            - ExecuteTrajectory: {name: Approach, arm: arm, trajectory: "{approach}"}
-            - CloseGripper: {name: Close}
-            - ExecuteTrajectory: {name: Lift, arm: arm, trajectory: "{lift}"}
-            - CheckGrasp: {name: Holding, expected_width: "{width}"}
-            - PlanRelocation: {arm: arm, estimate: "{estimate}", grasp: "{grasp}", policy: "{placement}", carry: "{carry}", lower: "{lower}", retreat: "{retreat}", spot: "{spot}"}
-            - ExecuteTrajectory: {name: Carry, arm: arm, trajectory: "{carry}"}
-            - ExecuteTrajectory: {name: Lower, arm: arm, trajectory: "{lower}"}
-            - OpenGripper: {name: Release}
-            - ExecuteTrajectory: {name: Retreat, arm: arm, trajectory: "{retreat}"}
-            - PlanHome: {name: PlanHome, arm: arm, trajectory: "{home}"}
-            - ExecuteTrajectory: {name: GoHome, arm: arm, trajectory: "{home}"}
+      - timeout:
+          name: RelocateInTime
+          duration: $max_relocate_s
+          child:
+            sequence:
+              name: Relocate
+              memory: true
+              children:
+                - PlanGrasp: {arm: arm, estimate: "{estimate}", object: "{obstacle}", approach: "{approach}", lift: "{lift}", width: "{width}", grasp: "{grasp}"}
+                - OpenGripper: {name: OpenFirst}
+                - ExecuteTrajectory: {name: Approach, arm: arm, trajectory: "{approach}"}
+                - selector:
+                    name: ClosedOnIt
+                    memory: true
+                    children:
+                      - sequence:
+                          name: Closed
+                          memory: true
+                          children:
+                            - CloseGripper: {name: Close}
+                            - Set: {name: GraspsAgain, value: 0, output: "{empty_grasps}"}
+                      - sequence:
+                          name: ClosedOnNothing
+                          memory: true
+                          children:
+                            - Increment: {name: CountEmptyGrasp, value: "{empty_grasps}", result: "{empty_grasps}"}
+                            - Failure: {name: Empty, message: "the fingers closed on nothing"}
+                - ExecuteTrajectory: {name: Lift, arm: arm, trajectory: "{lift}"}
+                - CheckGrasp: {name: Holding, expected_width: "{width}"}
+                - PlanRelocation: {arm: arm, estimate: "{estimate}", grasp: "{grasp}", policy: "{placement}", carry: "{carry}", lower: "{lower}", retreat: "{retreat}", spot: "{spot}"}
+                - ExecuteTrajectory: {name: Carry, arm: arm, trajectory: "{carry}"}
+                - ExecuteTrajectory: {name: Lower, arm: arm, trajectory: "{lower}"}
+                - OpenGripper: {name: Release}
+                - ExecuteTrajectory: {name: Retreat, arm: arm, trajectory: "{retreat}"}
+                - PlanHome: {name: PlanHome, arm: arm, trajectory: "{home}"}
+                - ExecuteTrajectory: {name: GoHome, arm: arm, trajectory: "{home}"}
       - sequence:
           name: Recover
           memory: true
           children:
             - OpenGripper: {name: LetGo}
             - PlanHome: {name: PlanRecoverHome, arm: arm, trajectory: "{recover}"}
-            - ExecuteTrajectory: {name: RecoverHome, arm: arm, trajectory: "{recover}"}
+            - timeout:
+                name: RecoverInTime
+                duration: 60.0
+                child:
+                  ExecuteTrajectory: {name: RecoverHome, arm: arm, trajectory: "{recover}"}
             - Failure: {message: "relocation failed: see the first failure above"}

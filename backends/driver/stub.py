@@ -28,7 +28,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from ..protocols import ActionHandle
+from ..invariants import end_checks
+from ..protocols import ActionHandle, RobotBackend
 from ..robot_model import RobotModel
 from ..types import Fault
 from ..workspace import Workspace
@@ -81,6 +82,7 @@ class StubDriver:
         """Every command sent to the robot, and every refusal, in order."""
         self.policy = RefusalPolicy(name, on_refusal, self.commands)
         self._closed = False
+        self._open_width: float | None = None
 
     # -- RobotBackend (the parts every driver shares) ------------------------------------------
 
@@ -123,9 +125,17 @@ class StubDriver:
     def attach_event_sink(self, sink: EventSink) -> None:
         """Report commands, results and faults to ``sink``; write ``commands.jsonl`` into its run folder, if it has one."""
         self._log.attach(sink)
+        if isinstance(self, RobotBackend) and self.gripper is not None and self._open_width is None:
+            self._open_width = self.gripper.width()  # the run starts with the fingers as open as they will be checked
         folder = getattr(sink, "run_folder", None)
         if isinstance(folder, Path):
             self.commands.open(folder / COMMANDS_FILE)
+
+    def end_checks(self, success: bool) -> list[dict[str, Any]]:
+        """The robot's end-of-run invariants (:func:`clutterbt.backends.invariants.end_checks`); none before a subclass adds the robot."""
+        if not isinstance(self, RobotBackend):
+            return []
+        return end_checks(self, success, self._open_width)
 
     def close(self) -> None:
         """Close the command log's file and the transport; idempotent."""

@@ -85,6 +85,7 @@ from ..camera_model import KINECT_V2_COLOUR_QHD, KINECT_V2_DEPTH, CameraIntrinsi
 from ..driver.clock import StepClock
 from ..driver.devicelog import DeviceLog
 from ..frames import axis_angle_matrix
+from ..invariants import end_checks
 from ..objectdb import ObjectDatabase, ObjectModel, load_blocks
 from ..protocols import Arm, Camera, Gripper, Suction
 from ..robot_model import RobotModel, hiro_model, mico2_model
@@ -249,6 +250,7 @@ class SimBackend:
         self._coaster = coaster
         self._asked = 0.0
         self._closed = False
+        self._open_width: float | None = None
         self.calibration_plate = calibration_plate
 
     @classmethod
@@ -422,8 +424,14 @@ class SimBackend:
         self._refresh_busy()
 
     def attach_event_sink(self, sink: EventSink) -> None:
-        """Report commands, results and faults to ``sink`` from now on."""
+        """Report commands, results and faults to ``sink`` from now on; note the gripper's opening at the start."""
         self._log.attach(sink)
+        if self.gripper is not None and self._open_width is None:
+            self._open_width = self.gripper.width()
+
+    def end_checks(self, success: bool) -> list[dict[str, Any]]:
+        """The robot's end-of-run invariants (:func:`clutterbt.backends.invariants.end_checks`)."""
+        return end_checks(self, success, self._open_width)
 
     def info(self) -> dict[str, Any]:
         """Name, world, seed, options and renderer, JSON-able."""
