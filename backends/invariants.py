@@ -3,7 +3,10 @@
 Checked through the contract only (:class:`~.protocols.RobotBackend`), so every backend can use the
 same checks (the fault-injection wrapper's ``end_checks`` does; ``summary.json`` carries them):
 
-- ``suction_off_unless_holding``: the vacuum is off, unless the run succeeded (it holds the target).
+- ``suction_off_unless_holding``: the vacuum is off, unless the run succeeded (it holds the target),
+  or the nozzle is sealed on an object (below :data:`HOLDING_BELOW_KPA`): a run stopped by a robot
+  that disconnected mid-lift leaves the object held rather than dropped where it is (the detail says so).
+  A vacuum left on that holds nothing is a violation.
 - ``gripper_open_unless_holding``: the fingers are open (no grasp, at least :data:`OPEN_FRACTION` of
   the opening they had when the run started), unless the run succeeded.
 - ``no_arm_moving``: every arm's joints are at rest (below :data:`AT_REST` rad/s). The backend's clock
@@ -22,7 +25,17 @@ import numpy as np
 
 from .protocols import RobotBackend
 
-__all__ = ["AT_REST", "HOME_TOLERANCE", "OPEN_FRACTION", "SETTLE_S", "Invariant", "end_checks", "end_of_run_invariants", "settle"]
+__all__ = [
+    "AT_REST",
+    "HOLDING_BELOW_KPA",
+    "HOME_TOLERANCE",
+    "OPEN_FRACTION",
+    "SETTLE_S",
+    "Invariant",
+    "end_checks",
+    "end_of_run_invariants",
+    "settle",
+]
 
 AT_REST = 1e-3
 """A joint slower than this is at rest, rad/s (m/s)."""
@@ -32,6 +45,9 @@ SETTLE_S = 3.0
 
 HOME_TOLERANCE = 0.02
 """An arm within this of its home position on every joint is home, rad."""
+
+HOLDING_BELOW_KPA = 60.0
+"""A nozzle reading below this (absolute, kPa) is sealed on an object (open air ~101, a seal ~30)."""
 
 OPEN_FRACTION = 0.8
 """Fingers at least this fraction of their starting opening are open."""
@@ -78,11 +94,11 @@ def end_of_run_invariants(backend: RobotBackend, success: bool, gripper_open_wid
     suction = backend.suction
     if suction is not None:
         on = suction.is_on
-        checks.append(
-            Invariant(
-                "suction_off_unless_holding", success or not on, "vacuum " + ("on" if on else "off") + (" (holding the target)" if success else "")
-            )
-        )
+        pressure = suction.pressure_kpa()
+        holding = on and pressure < HOLDING_BELOW_KPA
+        detail = "vacuum " + ("on" if on else "off") + (f", sealed at {pressure:.0f} kPa" if holding else "")
+        detail += " (holding the target)" if success else " (holding an object: left held, not dropped)" if holding else ""
+        checks.append(Invariant("suction_off_unless_holding", success or not on or holding, detail))
     gripper = backend.gripper
     if gripper is not None:
         width, grasp = gripper.width(), gripper.grasp_detected()

@@ -88,7 +88,10 @@ def parse_fault_text(text: str, file: str, default_seed: int = 0) -> FaultPlan:
 
 
 def _shown(value: Any) -> str:
-    return f"{type(value).__name__} {value!r}"
+    """``float 1.5``, ``mapping {'a': 1}``: a value and its YAML kind, for messages."""
+    kind = "mapping" if isinstance(value, dict) else "list" if isinstance(value, list) else type(value).__name__
+    plain = dict(value) if isinstance(value, dict) else list(value) if isinstance(value, list) else value
+    return f"{kind} {plain!r}"
 
 
 def _entry(entry: Any, where: SourceLocation, problems: list[Diagnostic]) -> FaultSpec | None:

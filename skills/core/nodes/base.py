@@ -3,7 +3,11 @@
 - :class:`RobotNode`: a :class:`~clutterbt.executive.node.Node` whose ``backend`` is typed as the
   contract's :class:`~clutterbt.backends.protocols.RobotBackend`, so mypy checks every use a skill
   makes of it; setting one up with a backend that is not a robot backend is a
-  :class:`~clutterbt.executive.node.SetupError`.
+  :class:`~clutterbt.executive.node.SetupError`. A device error the backend raises while the node
+  works (:class:`~clutterbt.backends.errors.BackendFailure`) is the node's FAILURE, with the error as
+  its feedback, so that the tree recovers (vacuum off, arm home) as from any other failure; a
+  disconnect (:class:`~clutterbt.backends.errors.BackendDisconnected`) is not: nothing can be done
+  through a robot that is gone, and it ends the run (FAILURE, exit code 1).
 - :class:`ActionNode`: the non-blocking action lifecycle of the design, written once. ``start()``
   (called from ``initialise()``) begins a backend action and returns its
   :class:`~clutterbt.backends.protocols.ActionHandle` (or a final status when there is nothing to
@@ -20,13 +24,16 @@ so registering the node types stays light (``tests/skills/test_light_imports.py`
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from clutterbt.backends.errors import BackendDisconnected, BackendFailure
 from clutterbt.backends.protocols import ActionHandle, Arm, RobotBackend
 from clutterbt.backends.types import ActionStatus
 from clutterbt.executive.node import Node, SetupError
 from numpy.typing import NDArray
+from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
 if TYPE_CHECKING:
@@ -40,6 +47,18 @@ PLANNING_SCENE = "clutterbt.skills.core.planning_scene"
 
 class RobotNode(Node):
     """A node that uses the run's robot (see the module docstring)."""
+
+    def tick(self) -> Iterator[Behaviour]:
+        # py_trees' own tick, with a device error turned into this node's FAILURE (see the module docstring).
+        try:
+            yield from super().tick()
+        except BackendDisconnected:
+            raise
+        except BackendFailure as error:
+            self.feedback_message = f"the robot failed: {error}"
+            self.stop(Status.FAILURE)
+            self.status = Status.FAILURE
+            yield self
 
     def setup(self, **kwargs: Any) -> None:
         super().setup(**kwargs)
