@@ -12,6 +12,7 @@ backends                    executive (its plugin interfaces: the event sink, th
 backends.driver             backends, executive (the event sink's and the report's plugin interfaces)
 backends.sim                backends, backends.driver, executive
 backends.hiro, .mico2       backends, backends.driver, executive
+backends.faults             backends, backends.driver, executive
 skills.core                 executive, backends, backends.driver
 skills.find_in_bin          executive, backends, backends.driver, skills.core
 skills.clear_then_grasp     executive, backends, backends.driver, skills.core
@@ -22,7 +23,7 @@ trees                       nothing (tree files are data)
 
 ``backends`` is the contract (protocols, data types, the workspace description in
 ``backends/workspace/``, robot models, object databases); a backend implementation (``backends.sim``, the stub drivers ``backends.hiro`` and
-``backends.mico2``, and later ``backends.faults``) is a layer of its own that may use the contract and the
+``backends.mico2``, and the fault-injection wrapper ``backends.faults``) is a layer of its own that may use the contract and the
 driver kit, and no other layer may import an implementation. A new package under ``backends/`` or
 ``skills/`` is an implementation or a paper's package by these rules without editing this table
 (a package that belongs to the contract is named in :data:`CONTRACT_PACKAGES`).
@@ -64,6 +65,7 @@ ORDER: tuple[str, ...] = (
     "backends.sim",
     "backends.hiro",
     "backends.mico2",
+    "backends.faults",
     "backends.driver",
     "backends",
     "bench",

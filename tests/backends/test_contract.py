@@ -60,6 +60,8 @@ OPTIONS: dict[str, list[dict[str, Any]]] = {
     # behaviour (a refused trajectory's handle fails; the default, stop, ends a dry run instead).
     "hiro": [{"frames": Recorded("bin_frames"), "on_refusal": "fail"}],
     "mico2": [{"frames": Recorded("table_frames"), "on_refusal": "fail", "world": "table"}],
+    # The fault-injection wrapper with no faults planned: transparent, so it keeps the wrapped driver's contract.
+    "faults": [{"backend": "hiro", "frames": Recorded("bin_frames"), "on_refusal": "fail"}],
 }
 """Small option sets per backend name (the first is also the cheapest, used for the close() test)."""
 

@@ -79,7 +79,7 @@ def test_find_in_bin_on_the_hiro_tells_it_hironx_calls_within_its_limits(bin_fra
     # The recording does not change when the robot acts: the lifted cube cannot be seen held, it is put
     # aside, the sweep is made, and the limits of the search end it.
     assert result.outcome == "FAILURE", result.reason
-    assert "gave up: no lift or sweep left" in result.reason
+    assert result.reason == "gave up: 1 lifts and 1 sweeps used, the target not held"
     assert all(r["call"] is not None for r in records), "nothing was refused"
     assert records[0]["call"] == "setInterpolationMode"
     assert records[0]["args"] == {"mode": "LINEAR"}

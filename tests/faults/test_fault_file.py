@@ -24,7 +24,8 @@ def test_a_valid_file_gives_the_plan_with_the_class_defaults_filled_in() -> None
     assert [spec.fault for spec in plan.faults] == ["suction_never_seals", "protective_stop"]
     stop = plan.faults[1]
     assert (stop.device, stop.at_call, stop.params["at"], stop.limit) == ("right", 2, 0.4, 1)
-    assert plan.faults[0].probability == 1.0 and plan.faults[0].limit == 0, "no trigger: every opportunity, no limit"
+    assert plan.faults[0].probability == 1.0, "no trigger: every opportunity"
+    assert plan.faults[0].limit == 0, "no trigger: no limit"
 
 
 def test_the_seed_defaults_to_the_runs() -> None:
@@ -69,7 +70,8 @@ def test_every_problem_is_reported_at_once() -> None:
 )
 def test_each_kind_of_mistake_names_where_it_is(text: str, message: str) -> None:
     errors = _errors(text)
-    assert len(errors) == 1 and errors[0].startswith(message), errors
+    assert len(errors) == 1, errors
+    assert errors[0].startswith(message), errors
 
 
 def test_a_missing_file_is_one_error_naming_it(tmp_path: Path) -> None:

@@ -82,10 +82,12 @@ def test_suction_never_seals_reads_open_air_and_leaves_the_wrapped_vacuum_off(hi
     _wait(backend, 1.0)
     assert suction.is_on, "commanded on, as the tree asked"
     assert suction.pressure_kpa() > 95.0, "open to the air: no seal"
-    assert backend.inner.suction is not None and not backend.inner.suction.is_on, "nothing was drawn in"
+    assert backend.inner.suction is not None
+    assert not backend.inner.suction.is_on, "nothing was drawn in"
     assert _injected(sink) == ["suction_never_seals"]
     event = next(e for e in sink.events if e.get("injected"))
-    assert event["device"] == "suction" and event["call"] == 1 and "nothing seals" in str(event["message"])
+    assert (event["device"], event["call"]) == ("suction", 1)
+    assert "nothing seals" in str(event["message"])
 
 
 @pytest.mark.parametrize("hiro", [(FaultSpec("seal_lost", params={"after": 0.5}),)], indirect=True)
@@ -196,7 +198,7 @@ def test_a_disconnect_fails_every_later_call_and_the_watchdog_stops_the_arm(bin_
     try:
         handle = _move(backend, "right", 0.5)
         _wait(backend, 1.0)
-        with pytest.raises(BackendDisconnected, match="the robot disconnected at t = 1.00 s"):
+        with pytest.raises(BackendDisconnected, match=r"the robot disconnected at t = 1\.00 s"):
             backend.arms["right"].state()
         with pytest.raises(BackendDisconnected):
             backend.cameras["head"].capture()
@@ -210,7 +212,7 @@ def test_a_disconnect_fails_every_later_call_and_the_watchdog_stops_the_arm(bin_
 
 def test_probabilities_are_seeded_per_fault_and_independent_of_the_others(bin_frames: Path) -> None:
     def strikes(*specs: FaultSpec, seed: int) -> list[int]:
-        backend, sink = _faulty("hiro", bin_frames, *specs, seed=seed)
+        backend, _ = _faulty("hiro", bin_frames, *specs, seed=seed)
         try:
             calls = []
             for call in range(1, 41):
@@ -239,7 +241,8 @@ def test_gripper_faults_on_the_mico2(table_frames: Path) -> None:
         assert gripper is not None
         _run(backend, gripper.close())
         assert (gripper.width(), gripper.grasp_detected()) == (0.0, False), "closed on nothing"
-        assert backend.inner.gripper is not None and backend.inner.gripper.width() > 0.08, "the real fingers never moved"
+        assert backend.inner.gripper is not None
+        assert backend.inner.gripper.width() > 0.08, "the real fingers never moved"
         _run(backend, gripper.open())
         _run(backend, gripper.close())
         assert gripper.grasp_detected(), "holding at first"

@@ -46,10 +46,12 @@ def _run(
     )
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     events = [json.loads(line) for line in (out / "events.jsonl").read_text(encoding="utf-8").splitlines()]
-    assert events[-1]["event"] == "end" and events[-1]["outcome"] == result.outcome, "the log is complete"
-    assert summary["outcome"] == result.outcome and summary["reason"] == result.reason
+    assert events[-1]["event"] == "end", "the log is complete"
+    assert events[-1]["outcome"] == result.outcome
+    assert (summary["outcome"], summary["reason"]) == (result.outcome, result.reason)
     assert summary["invariants_hold"], [c for c in summary["invariants"] if not c["holds"]]
-    assert "Traceback" not in result.reason and " raised " not in result.reason.replace("raised a driver error", "")
+    assert "Traceback" not in result.reason
+    assert " raised " not in result.reason.replace("raised a driver error", ""), "a failure, not a bug"
     return result, summary, events
 
 
@@ -81,7 +83,8 @@ FIND_CASES = [
 @pytest.mark.parametrize(("fault", "entry", "outcome", "reason"), FIND_CASES, ids=[f"{c[0]}-{i}" for i, c in enumerate(FIND_CASES)])
 def test_find_in_bin_under_each_fault(bin_frames: Path, tmp_path: Path, fault: str, entry: str, outcome: str, reason: str) -> None:
     result, summary, events = _run("find_in_bin", "hiro", bin_frames, tmp_path / "run", f"faults:\n  {entry}\n", FIND)
-    assert result.outcome == outcome and result.reason.startswith(reason) or reason in result.reason, result.reason
+    assert result.outcome == outcome, result.reason
+    assert reason in result.reason, result.reason
     assert fault in _injected(events)
     assert result.exit_code == 1
     assert summary["backend"]["name"] == "faults(hiro)"
@@ -99,13 +102,14 @@ def test_suction_that_never_seals_stops_the_search_early(bin_frames: Path, tmp_p
 
 
 def test_a_long_hung_motion_is_halted_by_the_lifts_timeout_and_cancelled(bin_frames: Path, tmp_path: Path) -> None:
-    result, _, events = _run(
+    _, _, events = _run(
         "find_in_bin", "hiro", bin_frames, tmp_path / "run", "faults:\n  - {fault: action_never_finishes, device: right, at_call: 1}\n", FIND
     )
     timeouts = [e for e in events if e["event"] == "status" and e["node"].endswith("/LiftInTime") and e["new"] == "FAILURE"]
     assert len(timeouts) == 1
     approach = [e for e in events if e["event"] == "status" and e["node"].endswith("/Lift/Approach")]
-    assert approach[0]["new"] == "RUNNING" and any(e["old"] == "RUNNING" and e["new"] == "INVALID" for e in approach), "halted, not left running"
+    assert approach[0]["new"] == "RUNNING"
+    assert any(e["old"] == "RUNNING" and e["new"] == "INVALID" for e in approach), "halted, not left running"
 
 
 # -- find_in_bin_simple on the HIRO ---------------------------------------------------------------------
@@ -121,7 +125,8 @@ SIMPLE_CASES = [
 @pytest.mark.parametrize(("fault", "entry", "reason"), SIMPLE_CASES, ids=[c[0] for c in SIMPLE_CASES])
 def test_find_in_bin_simple_under_faults(bin_frames: Path, tmp_path: Path, fault: str, entry: str, reason: str) -> None:
     result, _, events = _run("find_in_bin_simple", "hiro", bin_frames, tmp_path / "run", f"faults:\n  {entry}\n", SIMPLE)
-    assert result.outcome == "FAILURE" and reason in result.reason, result.reason
+    assert result.outcome == "FAILURE", result.reason
+    assert reason in result.reason, result.reason
     assert fault in _injected(events)
 
 
@@ -145,6 +150,7 @@ GRASP_CASES = [
 def test_clear_then_grasp_under_each_fault(table_frames: Path, tmp_path: Path, fault: str, entry: str, outcome: str, reason: str) -> None:
     faults = f"faults: {entry}\n" if entry == "[]" else f"faults:\n  {entry}\n"
     result, _, events = _run("clear_then_grasp", "mico2", table_frames, tmp_path / "run", faults, GRASP, grasp_width=APPLE_WIDTH)
-    assert result.outcome == outcome and reason in result.reason, result.reason
+    assert result.outcome == outcome, result.reason
+    assert reason in result.reason, result.reason
     if fault != "none":
         assert fault in _injected(events)
