@@ -99,6 +99,10 @@ def test_suction_that_never_seals_stops_the_search_early(bin_frames: Path, tmp_p
     assert _injected(events) == ["suction_never_seals"] * 3
     assert summary["actions_by_type"]["CheckSeal"] == 3
     assert result.clock_time < 120.0, result.clock_time
+    report = (tmp_path / "run" / "report.html").read_text(encoding="utf-8")
+    assert report.count('class="fault"') == 3, "each injected fault is a cross on the timeline"
+    assert "Faults and end-of-run checks" in report
+    assert "VIOLATED" not in report
 
 
 def test_a_long_hung_motion_is_halted_by_the_lifts_timeout_and_cancelled(bin_frames: Path, tmp_path: Path) -> None:

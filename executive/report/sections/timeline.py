@@ -1,4 +1,8 @@
-"""The timeline: one row per leaf that ran, its RUNNING spans as bars and its results as diamonds, on the run's clock."""
+"""The timeline: one row per leaf that ran, its RUNNING spans as bars and its results as diamonds, on the run's clock.
+
+Below the leaves, when the backend reported any, a ``faults`` row marks each ``fault`` event (a
+refusal, a fault the backend detected, or one injected on purpose) as a red cross at its time.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ import math
 from clutterbt.executive.report.contrib import Section
 from clutterbt.executive.report.markup import esc
 from clutterbt.executive.report.model import RunModel
+from clutterbt.executive.report.values import as_num
 
 __all__ = ["TIMELINE_LABEL", "TIMELINE_ORDER", "TIMELINE_WIDTH", "timeline_section"]
 
@@ -29,8 +34,9 @@ def timeline_section(model: RunModel) -> Section:
     if not model.leaves:
         return Section("Timeline", '<p class="muted">no leaf ran</p>', "timeline-section", TIMELINE_ORDER)
     end = model.end_time
+    faults = model.events_of("fault")
     width = TIMELINE_LABEL + TIMELINE_WIDTH + 20
-    height = TIMELINE_ROW * len(model.leaves) + 30
+    height = TIMELINE_ROW * (len(model.leaves) + (1 if faults else 0)) + 30
 
     def x(t: float) -> float:
         return TIMELINE_LABEL + TIMELINE_WIDTH * min(max(t, 0.0), end) / end
@@ -67,7 +73,18 @@ def timeline_section(model: RunModel) -> Section:
             parts.append(
                 f'<path d="M{px} {cy - 6:.1f} L{px + 4} {cy:.1f} L{px} {cy + 6:.1f} L{px - 4} {cy:.1f} Z" class="mark m-{status}" data-tick="{tick}"><title>{esc(tip)}</title></path>'
             )
+    if faults:
+        y = len(model.leaves) * TIMELINE_ROW
+        parts.append(f'<text x="{TIMELINE_LABEL - 8}" y="{y + 15}" class="label">faults <tspan class="ty">backend</tspan></text>')
+        for event in faults:
+            fx, fy = x(as_num(event.get("t"))), y + TIMELINE_ROW / 2
+            what = event.get("what") or event.get("fault") or "fault"
+            tip = f"{what} on {event.get('device', '?')} at {as_num(event.get('t')):.2f} s (tick {event.get('tick')}): {event.get('reason', '')}"
+            parts.append(
+                f'<path d="M{fx - 5:.1f} {fy - 5:.1f} L{fx + 5:.1f} {fy + 5:.1f} M{fx - 5:.1f} {fy + 5:.1f} L{fx + 5:.1f} {fy - 5:.1f}" '
+                f'class="fault" data-tick="{esc(event.get("tick"))}"><title>{esc(tip)}</title></path>'
+            )
     parts.append(f'<line id="cursor" x1="{TIMELINE_LABEL}" y1="0" x2="{TIMELINE_LABEL}" y2="{height - 22}" class="cursor"/>')
     parts.append("</svg>")
-    controls = '<span class="muted small">bars: RUNNING, diamonds: SUCCESS / FAILURE; click one to move the slider there</span>'
+    controls = '<span class="muted small">bars: RUNNING, diamonds: SUCCESS / FAILURE, crosses: faults; click one to move the slider there</span>'
     return Section("Timeline", f'<div class="tlbox">{"".join(parts)}</div>', "timeline-section", TIMELINE_ORDER, controls)
