@@ -118,6 +118,7 @@ class FaultyBackend:
             "inner": inner,
             "fault_seed": self.plan.seed,
             "fault_plan": [spec.describe() for spec in self.plan.faults],
+            "controller_faults": self.plan.controller,
             "injected": [item.to_json() for item in self.injector.injected],
         }
 

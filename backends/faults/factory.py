@@ -3,7 +3,8 @@
 Options: ``backend`` (the wrapped backend's name, default ``sim``), ``faults`` (a fault file,
 :mod:`.file`; none: no faults, the wrapper is transparent), ``fault_seed`` (overrides the file's
 ``seed``); every other option goes to the wrapped backend (``seed``, ``world``, ``frames``...). The
-plan's seed defaults to the run's ``seed``.
+plan's seed defaults to the run's ``seed``. The file's ``controller`` faults go to the wrapped stub
+driver's ``faults`` option (its fake controller has them).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from clutterbt.executive.backend import create_backend
+from clutterbt.executive.errors import UsageError
 
 from ..protocols import RobotBackend
 from .backend import FaultyBackend
@@ -38,8 +40,16 @@ def create(options: Mapping[str, Any]) -> FaultyBackend:
     run_seed = int(rest.get("seed", 0) or 0)
     plan = read_fault_file(Path(str(path)), default_seed=run_seed) if path else FaultPlan(seed=run_seed)
     if seed_override is not None:
-        plan = FaultPlan(plan.faults, int(seed_override))
-    inner = create_backend(name, rest)
+        plan = FaultPlan(plan.faults, int(seed_override), plan.controller)
+    if plan.controller:
+        # The fake controller's own faults are the wrapped driver's option: merged with any given there.
+        rest["faults"] = ", ".join(part for part in (str(rest.get("faults", "") or ""), plan.controller) if part)
+    try:
+        inner = create_backend(name, rest)
+    except UsageError as error:
+        if plan.controller and "faults" in str(error):
+            raise UsageError(f"the fault file's 'controller' faults need a stub driver's fake controller (hiro, mico2): {error}") from None
+        raise
     if not isinstance(inner, RobotBackend):
         inner.close()
         raise ValueError(f"backend '{name}' is not a robot backend: there is nothing to inject faults into")

@@ -10,6 +10,7 @@ faults:
     at: 0.4                               # the class's parameter: stop at 40 % of it
   - fault: frame_dropped
     probability: 0.1
+controller: "blocked:left@30"   # optional: the stub drivers' fake-controller faults (backends/driver/fake.py)
 ```
 
 Each entry takes ``fault`` (a class of :data:`~.classes.FAULT_CLASSES`), the trigger keys of
@@ -30,12 +31,13 @@ from clutterbt.executive.errors import Diagnostic, SourceLocation, TreeError
 from clutterbt.executive.loading.parse import suggest
 from clutterbt.executive.loading.yamlsource import LocatedList, LocatedMap, load_located
 
+from ..driver.fake import parse_faults
 from .classes import FAULT_CLASSES
 from .plan import FaultPlan, FaultSpec
 
 __all__ = ["TOP_KEYS", "TRIGGER_KEYS", "parse_fault_text", "read_fault_file"]
 
-TOP_KEYS = ("seed", "faults")
+TOP_KEYS = ("seed", "faults", "controller")
 TRIGGER_KEYS = ("fault", "probability", "at_call", "at_time", "device", "times")
 
 
@@ -71,6 +73,18 @@ def parse_fault_text(text: str, file: str, default_seed: int = 0) -> FaultPlan:
             problems.append(Diagnostic(document.value_locs["seed"], f"seed must be an integer >= 0, got {_shown(value)}"))
         else:
             seed = value
+    controller = ""
+    if "controller" in document:
+        value = document["controller"]
+        try:
+            if not isinstance(value, str):
+                raise ValueError(f"it must be text, got {_shown(value)}")
+            parse_faults(value)
+            controller = value
+        except ValueError as error:
+            problems.append(
+                Diagnostic(document.value_locs["controller"], f"controller: the fake controller's faults are KIND[:DEVICE][@SECONDS],...: {error}")
+            )
     specs: list[FaultSpec] = []
     entries = document.get("faults")
     if "faults" not in document:
@@ -84,7 +98,7 @@ def parse_fault_text(text: str, file: str, default_seed: int = 0) -> FaultPlan:
                 specs.append(spec)
     if problems:
         raise TreeError(problems)
-    return FaultPlan(tuple(specs), seed)
+    return FaultPlan(tuple(specs), seed, controller)
 
 
 def _shown(value: Any) -> str:

@@ -87,7 +87,14 @@ class FaultSpec:
 
 @dataclass(frozen=True)
 class FaultPlan:
-    """The faults to inject and the ``seed`` of their random draws."""
+    """The faults to inject and the ``seed`` of their random draws.
+
+    ``controller`` holds faults for a stub driver's fake controller instead (``backends/driver/fake.py``,
+    ``"blocked:right@4, lost_seal@10"``): inside the robot rather than at the contract (a blocked joint
+    group is found by the driver's own tracking check). The factory hands them to the wrapped driver's
+    ``faults`` option; the wrapper itself does not inject them.
+    """
 
     faults: tuple[FaultSpec, ...] = ()
     seed: int = 0
+    controller: str = ""

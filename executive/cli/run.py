@@ -100,6 +100,8 @@ def _print_event(record: dict[str, Any]) -> None:
     if kind == "log":
         print(f"{stamp} {record.get('node')}: {record.get('message')}")
     elif kind in ("error", "fault"):
-        print(f"{stamp} {kind}: {record.get('message')}", file=sys.stderr)
+        # A driver's fault says what and why rather than a message: show that.
+        message = record.get("message") or f"{record.get('what')} on {record.get('device')}: {record.get('reason')}"
+        print(f"{stamp} {kind}: {message}", file=sys.stderr)
     elif kind == "halt":
         print(f"{stamp} halting: {record.get('reason')}", file=sys.stderr)

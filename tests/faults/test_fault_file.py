@@ -102,3 +102,10 @@ def test_faults_without_a_backend_is_a_usage_error(tmp_path: Path, capsys: pytes
     good.write_text("faults: []\n", encoding="utf-8")
     assert main(["run", "demo", "--faults", str(good)]) == 2
     assert "--faults needs a backend" in capsys.readouterr().err
+
+
+def test_controller_faults_are_the_fake_controllers_own_checked_by_its_parser() -> None:
+    assert parse_fault_text('faults: []\ncontroller: "blocked:right@4, lost_seal@10"\n', "f.yaml").controller == "blocked:right@4, lost_seal@10"
+    assert _errors('faults: []\ncontroller: "wobble@3"\n') == [
+        "f.yaml:2:13: controller: the fake controller's faults are KIND[:DEVICE][@SECONDS],...: unknown fault kind 'wobble' (kinds: blocked, estop, lost_seal, slip)"
+    ]

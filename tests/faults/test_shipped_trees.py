@@ -116,6 +116,15 @@ def test_a_long_hung_motion_is_halted_by_the_lifts_timeout_and_cancelled(bin_fra
     assert any(e["old"] == "RUNNING" and e["new"] == "INVALID" for e in approach), "halted, not left running"
 
 
+def test_the_fake_controllers_own_faults_come_from_the_same_file(bin_frames: Path, tmp_path: Path) -> None:
+    """A joint group blocked inside the robot (not at the contract): the driver's tracking check finds it, the tree recovers."""
+    result, summary, events = _run("find_in_bin", "hiro", bin_frames, tmp_path / "run", 'faults: []\ncontroller: "blocked:right@4"\n', FIND)
+    assert result.outcome == "FAILURE"
+    assert result.reason.startswith("gave up: ")
+    assert summary["backend"]["inner"]["options"]["faults"] == "blocked:right@4"
+    assert any(e["event"] == "fault" and e.get("what") == "path_tolerance" and e.get("device") == "right" for e in events)
+
+
 # -- find_in_bin_simple on the HIRO ---------------------------------------------------------------------
 
 SIMPLE_CASES = [
