@@ -57,7 +57,8 @@ class FaultyCamera:
         if spec is not None and spec.fault == "frame_dropped":
             raise CameraError(f"camera {name} delivered no frame (injected frame_dropped)")
         if spec is not None and spec.fault == "frame_stale" and self._last is not None:
-            return self._last  # the driver hands the last frame again, with its old stamp
+            # An old frame from the driver's buffer: the last one delivered, stamped `age` s ago.
+            return replace(self._last, stamp=self._injector.now() - spec.params["age"])
         frame = self.inner.capture()
         self._last = frame
         if spec is None:
@@ -67,7 +68,7 @@ class FaultyCamera:
         if spec.fault == "rgb_black":
             return replace(frame, rgb=np.zeros_like(frame.rgb))
         if spec.fault == "frame_stale":
-            return replace(frame, stamp=frame.stamp - spec.params["age"])
+            return replace(frame, stamp=self._injector.now() - spec.params["age"])
         if spec.fault == "frame_wrong_size":
             return shrink(frame, spec.params["scale"])
         return frame

@@ -75,7 +75,7 @@ FAULT_CLASSES: Mapping[str, FaultClass] = _classes(
     FaultClass(
         "frame_stale",
         "capture",
-        "the frame is old: its stamp is from before the last motion",
+        "an old frame from the driver's buffer: the last one delivered again (the first time, this one), stamped `age` s ago",
         MappingProxyType({"age": Param(10.0, "how old the stamp is, s")}),
     ),
     FaultClass(

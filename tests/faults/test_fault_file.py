@@ -48,7 +48,7 @@ def test_a_probability_outside_0_to_1_is_located_at_its_value() -> None:
 def test_every_problem_is_reported_at_once() -> None:
     errors = _errors("sed: 1\nfaults:\n  - fault: protective_stop\n    at: 2\n    at_cal: 1\n  - 3\n")
     assert errors == [
-        "f.yaml:1:1: unknown key 'sed' (did you mean 'seed'?); a fault file has seed, faults",
+        "f.yaml:1:1: unknown key 'sed' (did you mean 'seed'?); a fault file has seed, faults, controller",
         "f.yaml:4:9: protective_stop: at must be a number between 0 and 1 (the fraction of the trajectory's duration at which it stops), got int 2",
         "f.yaml:5:5: protective_stop has no key 'at_cal' (did you mean 'at_call'?); its keys: fault, probability, at_call, at_time, device, times, at",
         "f.yaml:6:5: a fault is a mapping with 'fault: CLASS' and its trigger, got int 3",

@@ -129,8 +129,16 @@ def test_the_fake_controllers_own_faults_come_from_the_same_file(bin_frames: Pat
 
 SIMPLE_CASES = [
     ("suction_never_seals", "- fault: suction_never_seals", "suction did not seal on 3 lifts in a row: check the vacuum supply"),
+    ("seal_lost", "- {fault: seal_lost, after: 0.2}", "suction did not seal on 3 lifts in a row"),
+    ("pressure_stuck", "- fault: pressure_stuck", "suction did not seal on 3 lifts in a row"),
     ("frame_dropped", "- fault: frame_dropped", "the head camera gave no usable frame on 3 captures in a row"),
+    ("depth_nan", "- fault: depth_nan", "the head camera gave no usable frame on 3 captures in a row"),
+    ("rgb_black", "- fault: rgb_black", "the head camera gave no usable frame on 3 captures in a row"),
+    ("frame_stale", "- fault: frame_stale", "the head camera gave no usable frame on 3 captures in a row"),
+    ("frame_wrong_size", "- fault: frame_wrong_size", "the head camera gave no usable frame on 3 captures in a row"),
     ("protective_stop", "- {fault: protective_stop, device: right, at_call: 1}", "gave up: 3 lifts made, the target not held"),
+    ("action_never_finishes", "- {fault: action_never_finishes, device: right, at_call: 2}", "gave up: 3 lifts made, the target not held"),
+    ("backend_exception", "- {fault: backend_exception, device: suction, at_call: 2}", "gave up: 3 lifts made, the target not held"),
     ("disconnect", "- {fault: disconnect, at_time: 8}", "the robot failed: "),
 ]
 
@@ -154,6 +162,11 @@ GRASP_CASES = [
     ("protective_stop", "- {fault: protective_stop, at_call: 1}", "SUCCESS", "holding the apple"),
     ("action_never_finishes", "- {fault: action_never_finishes, at_call: 1}", "SUCCESS", "holding the apple"),
     ("frame_dropped", "- fault: frame_dropped", "FAILURE", "camera overhead: no frame"),
+    ("depth_nan", "- fault: depth_nan", "FAILURE", "camera overhead: no depth"),
+    ("rgb_black", "- fault: rgb_black", "FAILURE", "camera overhead: the colour image is black"),
+    ("frame_stale", "- fault: frame_stale", "FAILURE", "camera overhead: a stale frame"),
+    ("frame_wrong_size", "- fault: frame_wrong_size", "FAILURE", "camera overhead: a frame of the wrong size"),
+    ("frame_dropped", "- {fault: frame_dropped, at_call: 1}", "SUCCESS", "holding the apple"),
     ("backend_exception", "- {fault: backend_exception, device: gripper}", "FAILURE", "could not hold the apple: 2 grasp attempts failed"),
     ("disconnect", "- {fault: disconnect, at_time: 5}", "FAILURE", "the robot failed: "),
 ]
