@@ -45,11 +45,20 @@ class Replay:
 
     @classmethod
     def load(cls, run_dir: Path) -> Replay:
-        """From ``run_dir/events.jsonl``; :class:`UsageError` when there is none."""
+        """From ``run_dir/events.jsonl``; :class:`UsageError` naming the file when there is none, or it is not a readable run log.
+
+        A torn last line (a killed run) is skipped; a log cut before its first line ends (the tree's
+        structure), a binary file or events of the wrong shape are one error naming the file.
+        """
         path = run_dir / "events.jsonl" if run_dir.is_dir() else run_dir
         if not path.is_file():
             raise UsageError(f"{run_dir}: no events.jsonl here (give a run folder written by 'clutterbt run')")
-        return cls.from_events(read_events(path))
+        try:
+            return cls.from_events(read_events(path))
+        except UsageError as error:
+            raise UsageError(f"{path}: {error} (is the file truncated, or not a run log?)") from None
+        except (UnicodeDecodeError, KeyError, TypeError, ValueError, AttributeError) as error:
+            raise UsageError(f"{path}: not a readable clutterbt run log: {type(error).__name__}: {error}") from None
 
     def at(self, tick: int) -> tuple[dict[str, str], dict[str, str]]:
         """Statuses and feedback messages by path after tick ``tick``."""
