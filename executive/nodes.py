@@ -10,6 +10,7 @@ import operator
 from collections.abc import Callable
 from typing import Any, ClassVar
 
+from clutterbt.executive.loading.ptypes import one_of
 from clutterbt.executive.node import Node
 from clutterbt.executive.registry import NodeRegistry
 from py_trees.common import Status
@@ -170,7 +171,7 @@ class Conclude(Node):
     """
 
     INPUT_PORTS = {
-        "status": PortInformation(str, description="SUCCESS or FAILURE"),
+        "status": PortInformation(one_of("SUCCESS", "FAILURE"), description="SUCCESS or FAILURE (checked when the tree is loaded)"),
         "message": PortInformation(str, description="the reason, with optional {a}, {b}, {c} fields"),
         "a": PortInformation(object, required=False, default_value="", description="the value of {a}"),
         "b": PortInformation(object, required=False, default_value="", description="the value of {b}"),
@@ -180,8 +181,6 @@ class Conclude(Node):
 
     def update(self) -> Status:
         status = parse_status(str(self.get_input("status")))
-        if status is Status.RUNNING:
-            return self.fail("Conclude's status must be SUCCESS or FAILURE, not RUNNING")
         template = str(self.get_input("message"))
         try:
             message = template.format(a=self.get_input("a"), b=self.get_input("b"), c=self.get_input("c"))
