@@ -345,7 +345,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord:
             runner = Runner(build_tree(loaded), backend=backend, settings=settings)
             watch = _Watch(oracle, backend, target_body)
             runner.log.listeners.append(watch)
-            start_sim, start_wall = backend.now(), time.perf_counter()
+            start_wall = time.perf_counter()
             result = runner.run()
             wall = time.perf_counter() - start_wall - watch.spent_s
             end = _positions(oracle)
@@ -368,7 +368,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord:
                 unnecessary=watch.unnecessary,
                 new_interferences=watch.new_interferences,
                 disturbed=disturbed,
-                sim_s=float(backend.now() - start_sim),
+                sim_s=float(result.clock_time),  # the run's own: the end-of-run checks may let the arm settle after it
                 wall_s=float(wall),
                 stages_s={str(k): float(v) for k, v in stages.items()},
             )

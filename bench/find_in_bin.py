@@ -461,7 +461,6 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 render=out_dir is not None,
             )
             runner = Runner(build_tree(loaded), backend=backend, settings=settings)
-            start_sim = backend.now()
             start_wall = time.perf_counter()
             start_cpu = time.process_time()
             result = runner.run()
@@ -483,7 +482,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 reason=f"{result.outcome}: {result.reason}",
                 sweeps=int(storage.get("/sweeps", 0)),
                 lifts=int(storage.get("/lifts", 0)),
-                sim_s=float(backend.now() - start_sim),
+                sim_s=float(result.clock_time),  # the run's own: the end-of-run checks may let the arm settle after it
                 wall_s=float(sum(stages.values())),
                 stages_s={str(s): float(v) for s, v in stages.items()},
                 held={"model": int(held_object.model), "colour": held_object.colour}
