@@ -52,7 +52,18 @@ def _hold(backend: SimBackend, q: Array) -> None:
 def test_the_calibration_options_are_off_by_default_and_leave_the_options_record_unchanged() -> None:
     options = parse_options({"world": "table"})
     assert (options.calibration_target, options.camera_offset, options.calibration) == (None, None, None)
-    assert set(options.as_dict()) == {"world", "seed", "gui", "renderer", "physics_hz", "solver_iterations", "early_sleep", "freeze_far", "coast"}
+    assert set(options.as_dict()) == {
+        "world",
+        "seed",
+        "gui",
+        "renderer",
+        "physics_hz",
+        "solver_iterations",
+        "early_sleep",
+        "freeze_far",
+        "coast",
+        "physics",
+    }
     assert parse_options({"world": "table", "calibration_target": "false"}) == SimOptions(world="table")
 
 
