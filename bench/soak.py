@@ -32,12 +32,15 @@ import tempfile
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from clutterbt.executive.bench.base import BenchResult, track
 from clutterbt.executive.bench.executor import add_executor_arguments, executor_from_args, run_tasks
 from rich.table import Table
+
+if TYPE_CHECKING:
+    from clutterbt.backends.faults import FaultPlan
 
 __all__ = ["BENCHMARK", "SoakEpisode", "SoakResult", "SoakTask", "fault_plan", "run_soak_episode", "summarise"]
 
@@ -90,7 +93,7 @@ class SoakEpisode:
     clock_s: float = 0.0
 
 
-def fault_plan(robot: str, swept: str, rate: float, seed: int) -> Any:
+def fault_plan(robot: str, swept: str, rate: float, seed: int) -> FaultPlan:
     """The episode's :class:`~clutterbt.backends.faults.FaultPlan`: the swept fault at ``rate``, the background, the rare ones (see the module docstring)."""
     from clutterbt.backends.faults import FaultPlan, FaultSpec  # noqa: PLC0415 - imported in the worker
 

@@ -42,8 +42,9 @@ class FaultySuction:
             spec = self._injector.strike("suction_on", "suction")
             if spec is not None and spec.fault == "suction_never_seals":
                 self._dry = True
-                self.inner.set(False)  # nothing is drawn in: the object stays where it is
-                return
+                if self.inner.is_on:
+                    self.inner.set(False)  # nothing is drawn in: the object stays where it is
+                return  # the command never reaches the vacuum (a dead valve, no supply)
             if spec is not None and spec.fault == "seal_lost":
                 self._lose_at = self._injector.now() + spec.params["after"]
         self.inner.set(on)
