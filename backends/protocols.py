@@ -207,3 +207,17 @@ class RobotBackend(Protocol):
     def close(self) -> None:
         """Release everything; idempotent."""
         ...
+
+
+@runtime_checkable
+class PlanningFaults(Protocol):
+    """A backend that can make a planning request fail (optional): the fault-injection wrapper's planner timeouts and IK failures.
+
+    Planning runs in the skills, on their own planning scene built from the backend's description and
+    workspace; a planner node asks this before it plans, so that a planner that runs out of time or
+    an IK query without a solution can be rehearsed through the backend like any other fault.
+    """
+
+    def planning_fault(self, planner: str) -> str:
+        """Why the plan the node type ``planner`` (``PlanSuction``...) is about to make fails now; empty: it does not."""
+        ...

@@ -125,6 +125,15 @@ class FaultyBackend:
     def close(self) -> None:
         self.inner.close()
 
+    def planning_fault(self, planner: str) -> str:
+        """The planning fault that strikes the node type ``planner`` now (:class:`~clutterbt.backends.protocols.PlanningFaults`); empty: none."""
+        spec = self.injector.strike("plan", planner)
+        if spec is None:
+            return ""
+        if spec.fault == "planner_timeout":
+            return f"{planner}: the planner found no path within its time budget (injected planner_timeout)"
+        return f"{planner}: no inverse-kinematics solution for the goal (injected ik_failure)"
+
     # -- end of run ----------------------------------------------------------------------------------
 
     def end_checks(self, success: bool) -> list[dict[str, Any]]:

@@ -9,6 +9,8 @@ this call is the one. The call sites:
 - ``gripper_close``: :meth:`Gripper.close`.
 - ``capture``: :meth:`Camera.capture`; the device is the camera's name.
 - ``execute``: :meth:`Arm.execute`; the device is the arm's name.
+- ``plan``: a planner node about to plan (:class:`~clutterbt.backends.protocols.PlanningFaults`); the
+  device is the node's type (``PlanSuction``, ``PlanSweep``, ``PlanGrasp``, ``PlanHome``...).
 - ``call``: any of the calls above, and every other command or read of an arm or tool (the
   device is the arm's name, ``suction``, ``gripper`` or the camera's name).
 """
@@ -21,7 +23,7 @@ from types import MappingProxyType
 
 __all__ = ["FAULT_CLASSES", "SITES", "FaultClass", "Param"]
 
-SITES: tuple[str, ...] = ("suction_on", "pressure", "gripper_close", "capture", "execute", "call")
+SITES: tuple[str, ...] = ("suction_on", "pressure", "gripper_close", "capture", "execute", "plan", "call")
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,8 @@ FAULT_CLASSES: Mapping[str, FaultClass] = _classes(
         MappingProxyType({"at": Param(0.5, "the fraction of the trajectory's duration at which it stops", 0.0, 1.0)}),
     ),
     FaultClass("action_never_finishes", "execute", "the trajectory is accepted and never reported done: the action stays RUNNING until cancelled"),
+    FaultClass("planner_timeout", "plan", "the motion planner finds no path within its time budget: the plan fails"),
+    FaultClass("ik_failure", "plan", "inverse kinematics finds no joint solution for the goal: the plan fails"),
     FaultClass("backend_exception", "call", "a call to the robot raises a backend failure (a driver error)"),
     FaultClass("disconnect", "call", "the robot disconnects: this call and every later one raise"),
 )

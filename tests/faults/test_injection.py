@@ -251,3 +251,17 @@ def test_gripper_faults_on_the_mico2(table_frames: Path) -> None:
         assert _injected(sink) == ["gripper_closes_on_nothing", "gripper_slip"]
     finally:
         backend.close()
+
+
+def test_planning_faults_strike_the_named_planner_node_type(bin_frames: Path) -> None:
+    backend, sink = _faulty(
+        "hiro", bin_frames, FaultSpec("planner_timeout", device="PlanSuction", at_call=2), FaultSpec("ik_failure", device="PlanSweep")
+    )
+    try:
+        assert backend.planning_fault("PlanSuction") == ""
+        assert backend.planning_fault("PlanSuction") == "PlanSuction: the planner found no path within its time budget (injected planner_timeout)"
+        assert backend.planning_fault("PlanHome") == ""
+        assert backend.planning_fault("PlanSweep") == "PlanSweep: no inverse-kinematics solution for the goal (injected ik_failure)"
+        assert _injected(sink) == ["planner_timeout", "ik_failure"]
+    finally:
+        backend.close()

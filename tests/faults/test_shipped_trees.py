@@ -76,6 +76,8 @@ FIND_CASES = [
     ("action_never_finishes", "- {fault: action_never_finishes, device: right, at_call: 1}", "FAILURE", "gave up: "),
     ("action_never_finishes", "- {fault: action_never_finishes, device: left, at_call: 1}", "FAILURE", "gave up: "),
     ("backend_exception", "- {fault: backend_exception, device: right, at_call: 5}", "FAILURE", "gave up: "),
+    ("planner_timeout", "- {fault: planner_timeout, device: PlanSuction}", "FAILURE", "gave up: 3 lifts and 2 sweeps used"),
+    ("ik_failure", "- {fault: ik_failure, device: PlanSweep, at_call: 1}", "FAILURE", "gave up: "),
     ("disconnect", "- {fault: disconnect, at_time: 20}", "FAILURE", "the robot failed: "),
 ]
 
@@ -168,6 +170,8 @@ GRASP_CASES = [
     ("frame_wrong_size", "- fault: frame_wrong_size", "FAILURE", "camera overhead: a frame of the wrong size"),
     ("frame_dropped", "- {fault: frame_dropped, at_call: 1}", "SUCCESS", "holding the apple"),
     ("backend_exception", "- {fault: backend_exception, device: gripper}", "FAILURE", "could not hold the apple: 2 grasp attempts failed"),
+    ("planner_timeout", "- {fault: planner_timeout, device: PlanGrasp, at_call: 1}", "SUCCESS", "holding the apple"),
+    ("ik_failure", "- {fault: ik_failure, device: PlanGrasp}", "FAILURE", "could not hold the apple: 2 grasp attempts failed"),
     ("disconnect", "- {fault: disconnect, at_time: 5}", "FAILURE", "the robot failed: "),
 ]
 

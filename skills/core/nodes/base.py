@@ -16,7 +16,9 @@
   ``terminate()`` cancels a running action when the node is pre-empted.
 - :class:`PlannerNode`: a robot node that plans in the run's one planning scene (created on the
   run's first plan from the backend's robot description and workspace, shared by every planner
-  node through the run's resources, closed by the runner at the end).
+  node through the run's resources, closed by the runner at the end). A backend that injects
+  planning faults (:class:`~clutterbt.backends.protocols.PlanningFaults`) is asked first: a planner
+  timeout or an IK failure it reports is the node's FAILURE ("planning failed: ...").
 
 Heavy libraries are not imported here: the planning scene (pybullet) is imported on first use,
 so registering the node types stays light (``tests/skills/test_light_imports.py``).
@@ -29,7 +31,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from clutterbt.backends.errors import BackendDisconnected, BackendFailure
-from clutterbt.backends.protocols import ActionHandle, Arm, RobotBackend
+from clutterbt.backends.protocols import ActionHandle, Arm, PlanningFaults, RobotBackend
 from clutterbt.backends.types import ActionStatus
 from clutterbt.executive.node import Node, SetupError
 from numpy.typing import NDArray
@@ -165,11 +167,32 @@ class ActionNode(RobotNode):
         return self._handle
 
 
+class _PlanningFault(Exception):
+    """A planning fault the backend reported: ends the planner node's tick as FAILURE."""
+
+
 class PlannerNode(RobotNode):
     """A robot node that plans in the run's planning scene (see the module docstring)."""
 
+    def tick(self) -> Iterator[Behaviour]:
+        # The robot node's tick, with a planning fault the backend reported turned into this node's FAILURE.
+        try:
+            yield from super().tick()
+        except _PlanningFault as fault:
+            self.feedback_message = f"planning failed: {fault}"
+            self.stop(Status.FAILURE)
+            self.status = Status.FAILURE
+            yield self
+
     def planning_scene(self) -> PlanningScene:
-        """The run's planning scene with the robot at its measured joint positions."""
+        """The run's planning scene with the robot at its measured joint positions.
+
+        Raises:
+            _PlanningFault: the backend reports a planning fault for this node type (handled by :meth:`tick`).
+        """
+        backend = self.backend
+        if isinstance(backend, PlanningFaults) and (why := backend.planning_fault(type(self).__name__)):
+            raise _PlanningFault(why)
         scene = self.shared(PLANNING_SCENE, self._create_planning_scene)
         scene.set_joint_positions(self.joint_positions())
         return scene
