@@ -30,18 +30,16 @@ class FaultySuction:
         self.inner = inner
         self._injector = injector
         self._on: bool | None = None  # commanded by the tree; None: as the wrapped nozzle says
-        self._dry = False  # the vacuum was commanded on and nothing seals (the wrapped nozzle stays off)
         self._lose_at: float | None = None
         self._stuck: float | None = None
 
     def set(self, on: bool) -> None:
         self._injector.guard("suction", "set")
         self._on = on
-        self._dry, self._lose_at = False, None
+        self._lose_at = None
         if on:
             spec = self._injector.strike("suction_on", "suction")
             if spec is not None and spec.fault == "suction_never_seals":
-                self._dry = True
                 if self.inner.is_on:
                     self.inner.set(False)  # nothing is drawn in: the object stays where it is
                 return  # the command never reaches the vacuum (a dead valve, no supply)
