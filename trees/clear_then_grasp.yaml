@@ -43,7 +43,11 @@ root:
               name: Cycle
               memory: true
               children:
-                - PerceiveTable: {camera: overhead, target: $target, estimate: "{estimate}"}
+                - timeout:
+                    name: PerceiveInTime
+                    duration: 30.0
+                    child:
+                      PerceiveTable: {camera: overhead, target: $target, estimate: "{estimate}"}
                 # A grasp that no movable set of obstacles frees will not be freed by perceiving again:
                 # the search stops there (FindInterfering's message says which obstacles cannot be picked up).
                 - selector:

@@ -45,7 +45,11 @@ root:
                           name: UsableFrame
                           attempts: $max_bad_frames
                           child:
-                            Perceive: {camera: head, scene: "{scene}"}
+                            timeout:
+                              name: PerceiveInTime
+                              duration: 30.0
+                              child:
+                                Perceive: {camera: head, scene: "{scene}"}
                       - Set: {name: CameraFailed, value: true, output: "{camera_failed}"}
                 - selector:
                     name: LiftOrGiveUp

@@ -22,6 +22,8 @@ FIND = {"target": {"model": 1}, "max_lifts": 2, "max_sweeps": 1}
 GRASP = {"max_relocations": 1, "max_cycles": 2}
 
 LEAVES = [
+    ("find_in_bin", "*/UsableFrame/*/Perceive"),
+    ("clear_then_grasp", "*/Cycle/*/PerceiveTable"),
     ("find_in_bin", "*/LiftAndVerify/*/Approach"),
     ("find_in_bin", "*/LiftAndVerify/*/LiftALittle"),
     ("find_in_bin", "*/LiftAndVerify/*/CheckSeal"),
