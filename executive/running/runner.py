@@ -68,7 +68,7 @@ class RunResult:
     timing: dict[str, Any] = field(default_factory=dict)
     """Where the wall time went: each node's own seconds, the clock's ``advance`` (:meth:`.timing.RunTiming.to_json`)."""
     invariants: list[dict[str, Any]] = field(default_factory=list)
-    """The end-of-run checks (:func:`end_invariants`): ``{"name", "holds", "detail"}`` each."""
+    """The end-of-run checks (the runner's own, then the backend's ``end_checks``): ``{"name", "holds", "detail"}`` each."""
 
     @property
     def invariants_hold(self) -> bool:
