@@ -7,8 +7,10 @@ same checks (the fault-injection wrapper's ``end_checks`` does; ``summary.json``
   or the nozzle is sealed on an object (below :data:`HOLDING_BELOW_KPA`): a run stopped by a robot
   that disconnected mid-lift leaves the object held rather than dropped where it is (the detail says so).
   A vacuum left on that holds nothing is a violation.
-- ``gripper_open_unless_holding``: the fingers are open (no grasp, at least :data:`OPEN_FRACTION` of
-  the opening they had when the run started), unless the run succeeded.
+- ``gripper_open_unless_holding``: the fingers are open (at least :data:`OPEN_FRACTION` of the
+  opening they had when the run started), unless the run succeeded, or they grasp an object (the
+  same rule as the nozzle's: a robot that disconnected mid-grasp is left holding, not dropping).
+  Fingers left closed on nothing are a violation.
 - ``no_arm_moving``: every arm's joints are at rest (below :data:`AT_REST` rad/s). The backend's clock
   is first let run, up to :data:`SETTLE_S`, so that a motion cancelled by a halt decelerates to rest as
   the driver's stopping plan has it.
@@ -103,8 +105,9 @@ def end_of_run_invariants(backend: RobotBackend, success: bool, gripper_open_wid
     if gripper is not None:
         width, grasp = gripper.width(), gripper.grasp_detected()
         wide = gripper_open_width is None or width >= OPEN_FRACTION * gripper_open_width
-        detail = f"fingers {1000 * width:.1f} mm apart" + (", grasping" if grasp else "") + (" (holding the target)" if success else "")
-        checks.append(Invariant("gripper_open_unless_holding", success or (wide and not grasp), detail))
+        detail = f"fingers {1000 * width:.1f} mm apart" + (", grasping" if grasp else "")
+        detail += " (holding the target)" if success else " (holding an object: left held, not dropped)" if grasp else ""
+        checks.append(Invariant("gripper_open_unless_holding", success or grasp or wide, detail))
     arm, speed = _fastest(backend)
     checks.append(Invariant("no_arm_moving", speed < AT_REST, f"fastest joint {speed:.4f} rad/s" + (f" ({arm})" if arm else "")))
     if not success:

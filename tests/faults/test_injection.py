@@ -265,3 +265,36 @@ def test_planning_faults_strike_the_named_planner_node_type(bin_frames: Path) ->
         assert _injected(sink) == ["planner_timeout", "ik_failure"]
     finally:
         backend.close()
+
+
+def test_the_end_checks_fail_fingers_left_closed_on_nothing_and_accept_an_object_left_held(table_frames: Path) -> None:
+    backend, _ = _faulty("mico2", table_frames, FaultSpec("gripper_closes_on_nothing", at_call=1), grasp_width=0.05)
+    try:
+        gripper = backend.gripper
+        assert gripper is not None
+        checks = {c["name"]: c for c in backend.end_checks(False)}
+        assert checks["gripper_open_unless_holding"]["holds"], "open at the start"
+        _run(backend, gripper.close())
+        checks = {c["name"]: c for c in backend.end_checks(False)}
+        assert not checks["gripper_open_unless_holding"]["holds"], "closed on nothing and left so"
+        _run(backend, gripper.open())
+        _run(backend, gripper.close())
+        checks = {c["name"]: c for c in backend.end_checks(False)}
+        assert checks["gripper_open_unless_holding"]["holds"]
+        assert "left held, not dropped" in checks["gripper_open_unless_holding"]["detail"]
+    finally:
+        backend.close()
+
+
+def test_the_end_checks_fail_a_vacuum_left_on_that_holds_nothing(bin_frames: Path) -> None:
+    backend, _ = _faulty("hiro", bin_frames, FaultSpec("suction_never_seals"))
+    try:
+        assert backend.suction is not None
+        backend.suction.set(True)
+        _wait(backend, 1.0)
+        checks = {c["name"]: c for c in backend.end_checks(False)}
+        assert not checks["suction_off_unless_holding"]["holds"], checks["suction_off_unless_holding"]
+        backend.suction.set(False)
+        assert {c["name"]: c for c in backend.end_checks(False)}["suction_off_unless_holding"]["holds"]
+    finally:
+        backend.close()
