@@ -65,6 +65,8 @@ from clutterbt.executive.bench.executor import (
 from clutterbt.executive.errors import UsageError
 from rich.table import Table
 
+from .diagnosis import Diagnosis, diagnose, taxonomy
+
 __all__ = [
     "BENCHMARK",
     "GOALS",
@@ -231,6 +233,11 @@ class EpisodeRecord:
         peak_rss_mb: the peak resident memory of the worker process that ran it, MiB (set by the scheduler).
         cpu_s: the CPU time the worker process spent in the run, s (all its threads; on a shared
             machine the wall time also holds the time other processes had the cores).
+        diagnosis: why a failed episode failed, by the oracle (:func:`~clutterbt.bench.diagnosis.diagnose`:
+            ``{"kind", "detail", "text"}``); None for a success.
+        actions: every sweep and lift attempt in order, by the oracle (``SweepRecord.to_json``,
+            ``LiftRecord.to_json`` of :mod:`clutterbt.bench.diagnosis`).
+        views: every perception, by the oracle (``View.to_json``).
     """
 
     seed: int
@@ -248,6 +255,9 @@ class EpisodeRecord:
     attempts: int = 1
     peak_rss_mb: float | None = None
     cpu_s: float = 0.0
+    diagnosis: dict[str, Any] | None = None
+    actions: list[dict[str, Any]] = field(default_factory=list)
+    views: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -304,7 +314,8 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
 
     ``mean_sweeps``, ``mean_actions`` and ``mean_sim_time_s`` are over the successful episodes (as
     the paper's averages exclude failed rounds); ``all_episodes`` has the same means over every
-    episode. ``stages`` is each stage's share of the summed wall time. ``realtime_median`` is the
+    episode. ``diagnosis`` is the failure taxonomy of the episodes (:func:`~clutterbt.bench.diagnosis.taxonomy`).
+    ``stages`` is each stage's share of the summed wall time. ``realtime_median`` is the
     median of sim time / wall time per episode (``realtime_factor``: the same, its older name),
     ``realtime_cpu_median`` the same over the worker's CPU time (what a core of its own would give);
     ``worker_peak_rss_mb`` the largest peak memory of a worker; ``coasted_share`` the share of the summed sim time
@@ -345,6 +356,7 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
         "retried": [r.seed for r in records if r.attempts > 1],
         "coasted_share": round(sum(r.coasted_s for r in records) / total_sim, 4) if total_sim > 0 else None,
         "failures": dict(Counter(kind for r in records if (kind := failure_kind(r)) is not None).most_common()),
+        "diagnosis": taxonomy([r.to_json() for r in records]),
         "stages": stages,
         "episodes": [r.to_json() for r in records],
     }
@@ -433,6 +445,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
     import py_trees  # noqa: PLC0415 - heavy: imported when run
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.sim.oracle import SimOracle  # noqa: PLC0415 - benchmark-only ground truth
+    from clutterbt.bench.episode_observer import EpisodeObserver  # noqa: PLC0415 - reads the oracle: only in the worker
     from clutterbt.executive.loading.load import load_tree  # noqa: PLC0415
     from clutterbt.executive.running.build import build_tree  # noqa: PLC0415
     from clutterbt.executive.running.runner import DEFAULT_TICK_PERIOD, Runner, RunSettings  # noqa: PLC0415
@@ -460,12 +473,17 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 out_dir=out_dir,
                 render=out_dir is not None,
             )
-            runner = Runner(build_tree(loaded), backend=backend, settings=settings)
+            built = build_tree(loaded)
+            runner = Runner(built, backend=backend, settings=settings)
+            observer = EpisodeObserver(oracle, target, {id(b): built.types[path] for path, b in built.nodes}, backend.now)
+            built.tree.add_visitor(observer)
+            runner.on_tick = observer.on_tick
             start_sim = backend.now()
             start_wall = time.perf_counter()
             start_cpu = time.process_time()
             result = runner.run()
             cpu_s = time.process_time() - start_cpu
+            observer.finish()
             stages = stage_split(result.timing, time.perf_counter() - start_wall)
             storage = py_trees.blackboard.Blackboard.storage
             held_body = backend.suction_attached()
@@ -476,11 +494,16 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 and int(held_object.model) == target["model"]
                 and held_object.colour == target["colour"]
             )
+            outcome = "success" if success else "failure"
+            reason = f"{result.outcome}: {result.reason}"
+            diagnosis = diagnose(success=success, reason=reason, views=observer.views, lifts=observer.lifts, threshold=config.threshold)
+            if observer.error is not None:
+                diagnosis = Diagnosis("other", "observer_error", f"the observer failed ({observer.error}): no diagnosis") if not success else None
             return EpisodeRecord(
                 seed=task.seed,
                 target=target,
-                outcome="success" if success else "failure",
-                reason=f"{result.outcome}: {result.reason}",
+                outcome=outcome,
+                reason=reason,
                 sweeps=int(storage.get("/sweeps", 0)),
                 lifts=int(storage.get("/lifts", 0)),
                 sim_s=float(backend.now() - start_sim),
@@ -492,6 +515,9 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 coasted_s=float(backend.info().get("coasted_s", 0.0)),
                 physics=str(backend.info().get("physics", "reference")),
                 cpu_s=float(cpu_s),
+                diagnosis=diagnosis.to_json() if diagnosis is not None else None,
+                actions=[a.to_json() for a in observer.actions],
+                views=[v.to_json() for v in observer.views],
             )
     finally:
         backend.close()
@@ -670,6 +696,44 @@ def stage_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, A
     return lines
 
 
+def diagnosis_table(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]]) -> Table:
+    """Why the failed episodes failed, per policy: one row per diagnosis and detail (:mod:`clutterbt.bench.diagnosis`)."""
+    table = Table(title="find-in-bin: why episodes failed (sim oracle; docs/benchmarks.md, find-in-bin diagnosis)")
+    for column, justify in (("policy", "left"), ("diagnosis", "left"), ("detail", "left"), ("n", "right"), ("share", "right"), ("seeds", "left")):
+        table.add_column(column, justify=justify)  # type: ignore[arg-type]  # rich's JustifyMethod literal
+    for config in configs:
+        figures = policies[config.name]
+        found = figures.get("diagnosis") or {}
+        failed = int(found.get("failed") or 0)
+        if not failed:
+            table.add_row(config.name, "-", "no failure", "0", "-", "")
+            continue
+        for row in found["rows"]:
+            seeds = ", ".join(str(s) for s in row["seeds"])
+            table.add_row(config.name, row["kind"], row["detail"].replace("_", " "), str(row["n"]), f"{row['n'] / failed:.2f}", seeds)
+        table.add_section()
+    return table
+
+
+def diagnosis_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Per policy: the lifts by outcome, the share that got a plan, and what the sweeps changed in the camera's picture."""
+    lines: list[str] = []
+    for config in configs:
+        found = policies[config.name].get("diagnosis") or {}
+        lifts = found.get("lifts") or {}
+        if lifts:
+            outcomes = ", ".join(f"{n} {kind.replace('_', ' ')}" for kind, n in lifts.items())
+            lines.append(f"lifts {config.name}: {outcomes}; planned {found['lifts_planned_share'] * 100:.0f} %")
+        sweeps = found.get("sweeps") or {}
+        if sweeps.get("n"):
+            changed, delta = sweeps["mean_view_changed"], sweeps["mean_blocks_visible_change"]
+            lines.append(
+                f"sweeps {config.name}: {sweeps['n']}; block pixels changed {_fmt(changed * 100 if changed is not None else None, 0, ' %')} on average, "
+                f"blocks visible {_fmt(delta, 1)} per sweep, target uncovered by {sweeps['target_uncovered']}"
+            )
+    return lines
+
+
 class FindInBinBench:
     """The benchmark object named by the ``clutterbt.benchmarks`` entry point ``find-in-bin``."""
 
@@ -741,10 +805,11 @@ class FindInBinBench:
             "sim time = the paper's execution time. stages: shares of the run's wall time.",
             *stage_notes(configs, policies),
             *goal_notes(configs, policies),
+            *diagnosis_notes(configs, policies),
         ]
         if len(used) < args.episodes:
             notes.append(f"only {len(used)} of {args.episodes} episodes: the seed budget ran out (too few scenes with a hidden block)")
-        return BenchResult(figures, _table(configs, policies, title), notes)
+        return BenchResult(figures, _table(configs, policies, title), notes, [diagnosis_table(configs, policies)])
 
 
 PHYSICS_PROFILES: tuple[str, ...] = ("reference", "fast")

@@ -25,11 +25,12 @@ T = TypeVar("T")
 
 @dataclass
 class BenchResult:
-    """A benchmark's figures (JSON-able) and the table it prints."""
+    """A benchmark's figures (JSON-able), the table it prints, its notes, and more tables printed after the notes."""
 
     figures: dict[str, Any]
     table: Table
     notes: list[str] = field(default_factory=list)
+    more_tables: list[Table] = field(default_factory=list)
 
 
 @runtime_checkable

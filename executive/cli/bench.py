@@ -66,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
     console.print(result.table)
     for note in result.notes:
         console.print(note)
+    for table in result.more_tables:
+        console.print(table)
     figures: dict[str, Any] = {
         "benchmark": benchmark.name,
         "seed": bench_args.seed,
