@@ -93,6 +93,9 @@ def test_aggregate_means_over_successes_and_shares_over_wall() -> None:
         "attempts",
         "peak_rss_mb",
         "cpu_s",
+        "diagnosis",
+        "actions",
+        "views",
     }
 
 
