@@ -48,7 +48,7 @@ import random
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal, TypeAlias
 
@@ -89,6 +89,11 @@ __all__ = [
 ]
 
 Policy: TypeAlias = Literal["proposed", "simple"]
+Method: TypeAlias = Literal["paper", "project"]
+METHODS: tuple[Method, ...] = ("paper", "project")
+"""The proposed policy's methods (``--method``): the paper's, and the project's past it (docs/benchmarks.md)."""
+LOOK_THRESHOLD = 0.1
+"""With the project's method, the least P(target) of the likeliest candidate to lift it when none reaches the threshold (the tree's ``look_threshold``)."""
 Stage: TypeAlias = Literal["perception", "planning", "physics", "executive"]
 
 STAGES: tuple[Stage, ...] = ("perception", "planning", "physics", "executive")
@@ -149,6 +154,9 @@ class Config:
         threshold: least P(target) to lift the target candidate.
         hidden_target: choose the target among blocks invisible to the head camera at the start.
         paper: the key of the paper row shown beside it (:data:`PAPER`), or None.
+        method: ``paper`` (sweep whenever no candidate reaches the threshold, as the paper) or
+            ``project`` (then lift the likeliest candidate at P(target) >= :data:`LOOK_THRESHOLD`
+            to look at it; the tree's ``method`` parameter). Proposed policy only.
     """
 
     name: str
@@ -157,17 +165,38 @@ class Config:
     threshold: float = 0.9
     hidden_target: bool = False
     paper: str | None = None
+    method: Method = "paper"
+
+    @property
+    def lift_threshold(self) -> float:
+        """The least P(target) at which the tree lifts a candidate: ``threshold``, or with the project's method :data:`LOOK_THRESHOLD`."""
+        return LOOK_THRESHOLD if self.method == "project" else self.threshold
 
 
 def configs_for(
-    table: str | None, policy: Policy = "proposed", criterion: int = 2, threshold: float = 0.9, hidden_target: bool = False
+    table: str | None,
+    policy: Policy = "proposed",
+    criterion: int = 2,
+    threshold: float = 0.9,
+    hidden_target: bool = False,
+    method: Method = "paper",
 ) -> list[Config]:
     """The policies of one run: a paper table's comparison, or (``table`` None) the one configuration given.
 
     II: criterion 1 vs 2, hidden targets, proposed policy at ``threshold``. III: thresholds 0.9, 0.5,
     0.3, proposed at ``criterion``. IV: proposed vs simple at ``criterion`` and ``threshold``. II
     always hides the target (the paper's setting); III and IV hide it when ``hidden_target``.
+    With ``method`` project every proposed configuration uses the project's method and its name
+    ends in ``-project`` (the single proposed configuration is named ``project``).
     """
+    configs = _paper_configs_for(table, policy, criterion, threshold, hidden_target)
+    if method == "paper":
+        return configs
+    return [replace(c, name="project" if table is None else f"{c.name}-project", method="project") if c.policy == "proposed" else c for c in configs]
+
+
+def _paper_configs_for(table: str | None, policy: Policy, criterion: int, threshold: float, hidden_target: bool) -> list[Config]:
+    """The configurations of :func:`configs_for` with the paper's method."""
     if table == "II":
         return [Config(f"criterion{c}", "proposed", c, threshold, True, f"II/criterion{c}") for c in (1, 2)]
     if table == "III":
@@ -464,6 +493,8 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
             params: dict[str, Any] = {"target": target, "threshold": config.threshold}
             if config.policy == "proposed":
                 params["criterion"] = config.criterion
+                if config.method == "project":  # the paper's runs leave the tree's defaults alone
+                    params.update(method="project", look_threshold=LOOK_THRESHOLD)
             loaded = load_tree(TREES[config.policy], params=params)
             run_config = loaded.resolved.run
             out_dir = Path(task.keep_dir) / f"{config.name}-seed{task.seed}" if task.keep_dir is not None else None
@@ -496,7 +527,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
             )
             outcome = "success" if success else "failure"
             reason = f"{result.outcome}: {result.reason}"
-            diagnosis = diagnose(success=success, reason=reason, views=observer.views, lifts=observer.lifts, threshold=config.threshold)
+            diagnosis = diagnose(success=success, reason=reason, views=observer.views, lifts=observer.lifts, threshold=config.lift_threshold)
             if observer.error is not None:
                 diagnosis = Diagnosis("other", "observer_error", f"the observer failed ({observer.error}): no diagnosis") if not success else None
             return EpisodeRecord(
@@ -744,6 +775,12 @@ class FindInBinBench:
         parser.add_argument("--policy", choices=tuple(TREES), default="proposed", help="proposed (find_in_bin) or simple (find_in_bin_simple)")
         parser.add_argument("--criterion", type=int, choices=(1, 2), default=2, help="sweep criterion of the proposed policy (default 2)")
         parser.add_argument("--threshold", type=float, default=0.9, help="least P(target) to lift it (default 0.9)")
+        parser.add_argument(
+            "--method",
+            choices=METHODS,
+            default="paper",
+            help=f"proposed policy: paper (default), or project (below the threshold, lift the likeliest candidate at P >= {LOOK_THRESHOLD:g} to look at it)",
+        )
         parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (default 10; each takes 1-3 min of wall time)")
         add_executor_arguments(parser)
         add_physics_argument(parser)
@@ -771,7 +808,9 @@ class FindInBinBench:
         if args.max_sim_s is not None and not args.max_sim_s > 0:
             raise UsageError(f"--max-sim-s {args.max_sim_s:g}: expected a positive number of seconds")
         executor = executor_from_args(args)
-        configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target)
+        if args.method == "project" and args.policy != "proposed" and args.table is None:
+            raise UsageError("--method project: only the proposed policy has methods")
+        configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target, args.method)
         keep = str(args.keep_runs) if args.keep_runs is not None else None
         sim_options = physics_options(args.physics, _sim_options(args.sim_opt))
         collected = collect(configs, args.seed, args.episodes, executor, args.max_sim_s, keep, sim_options=sim_options)

@@ -14,6 +14,8 @@ params:
   max_sweeps: {type: int, default: 10, description: "sweeps before giving up (paper: 10)"}
   max_lifts: {type: int, default: 20, description: "lift attempts before giving up (paper: 20)"}
   max_cycles: {type: int, default: 31, description: "perceive-act cycles at most: max_sweeps + max_lifts + 1"}
+  method: {type: str, default: paper, choices: [paper, project], description: "paper: sweep whenever no candidate reaches the threshold; project: lift the likeliest candidate to look at it first"}
+  look_threshold: {type: float, default: 0.1, description: "project method: least P(target) of the likeliest candidate to lift it when none reaches the threshold"}
 blackboard:
   aside_spots: []
   sweeps: 0
@@ -45,7 +47,23 @@ root:
                           name: TryLift
                           memory: true
                           children:
-                            - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                            # The project's method (docs/benchmarks.md, find-in-bin, "method: project"): when
+                            # no candidate reaches the threshold, lift the likeliest one and let verification
+                            # look at it rather than sweep. Measured with the paper's method (40 episodes): the
+                            # likeliest candidate below the threshold was the target in 46 % of the views, a
+                            # sweep made the target found in 5 % of the cycles, and a wrong block lifted is put
+                            # aside, out of the target's way. With method paper the second branch fails at once.
+                            - selector:
+                                name: FoundOrLikeliest
+                                memory: true
+                                children:
+                                  - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                  - sequence:
+                                      name: LookAtLikeliest
+                                      memory: true
+                                      children:
+                                        - Check: {name: ProjectMethod, value: $method, expected: project}
+                                        - TargetFound: {name: LikeliestFound, scene: "{scene}", target: $target, threshold: $look_threshold, candidate: "{candidate}", probability: "{p_target}"}
                             - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
                             - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
                             - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}"}}
