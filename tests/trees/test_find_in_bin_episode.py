@@ -119,3 +119,19 @@ def test_a_sweep_that_cannot_be_planned_while_sweeps_are_left_means_perceiving_a
     assert "gave up" in result.reason
     assert result.actions.get("Perceive") == 2
     assert result.actions.get("mock of PlanSweep") == 2
+
+
+@pytest.mark.parametrize(("method", "lifts"), [("paper", 0), ("project", 1)])
+def test_below_the_threshold_only_the_projects_method_lifts_the_likeliest_candidate(tmp_path: Path, method: str, lifts: int) -> None:
+    """Seed 2, target "a cube", the threshold check mocked to fail and no sweep allowed: the paper's method gives up
+    without a lift; the project's lifts the likeliest cube (P >= 0.1; its plan mocked to fail, to keep the test short).
+    """
+    params = {"target": {"model": 1}, "method": method, "max_sweeps": 0, "max_cycles": 1}
+    mocks = [mock("**/TryLift/FoundOrLikeliest/TargetFound", "FAILURE"), mock("**/PlanSuction", "FAILURE")]
+    result = _episode("find_in_bin", params, tmp_path, mocks=mocks).result
+    assert result.outcome == "FAILURE"
+    assert py_trees.blackboard.Blackboard.storage.get("/lifts") == lifts
+    assert result.actions.get("mock of PlanSuction", 0) == lifts
+    events = read_events(tmp_path / "events.jsonl")
+    looked = [e for e in events if e.get("event") == "status" and e["node"].endswith("/LikeliestFound") and e.get("new") == "SUCCESS"]
+    assert len(looked) == lifts

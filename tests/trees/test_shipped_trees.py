@@ -21,6 +21,7 @@ def test_find_in_bin_defaults_are_the_papers() -> None:
     assert params["criterion"] == 2
     assert params["max_sweeps"] == 10
     assert params["max_lifts"] == 20
+    assert params["method"] == "paper", "the project's method is chosen, never the default yet"
 
 
 def test_the_simple_baseline_never_sweeps() -> None:
