@@ -137,6 +137,16 @@ def test_single_configuration_picks_the_matching_paper_row() -> None:
     assert configs_for(None, threshold=0.7)[0].paper is None
 
 
+def test_the_projects_method_is_chosen_per_configuration_and_keeps_the_papers_row_beside_it() -> None:
+    (paper,) = configs_for(None)
+    (project,) = configs_for(None, method="project")
+    assert (paper.name, paper.method, paper.lift_threshold) == ("proposed", "paper", 0.9)
+    assert (project.name, project.method, project.paper) == ("project", "project", "IV/proposed")
+    assert project.lift_threshold == fib.LOOK_THRESHOLD < project.threshold
+    four = configs_for("IV", method="project")
+    assert [(c.name, c.method) for c in four] == [("proposed-project", "project"), ("simple", "paper")], "the baseline has no methods"
+
+
 def test_choose_target_is_seeded_and_respects_hidden() -> None:
     blocks = [(10, 1, "red"), (11, 4, "yellow"), (12, 5, "blue")]
     assert choose_target(blocks, 3) == choose_target(blocks, 3)
@@ -197,7 +207,14 @@ def test_bad_options_are_usage_errors() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seed", type=int, default=0)
     BENCHMARK.configure(parser)
-    for argv in (["--threshold", "1.5"], ["--episodes", "0"], ["--max-sim-s", "0"], ["--workers", "0"], ["--sim-opt", "physics=fast"]):
+    for argv in (
+        ["--threshold", "1.5"],
+        ["--episodes", "0"],
+        ["--max-sim-s", "0"],
+        ["--workers", "0"],
+        ["--sim-opt", "physics=fast"],
+        ["--policy", "simple", "--method", "project"],
+    ):
         with pytest.raises(UsageError):
             BENCHMARK.run(parser.parse_args(argv))
 
