@@ -36,7 +36,7 @@ from clutterbt.skills.find_in_bin.perception.types import ObjectEstimate, SceneE
 from numpy.typing import NDArray
 from py_trees.common import Status
 
-from .diagnosis import LiftRecord, SweepRecord, View, body_of_pixels, lift_outcome, view_change, visible_blocks
+from .diagnosis import LiftRecord, SweepOutcome, SweepRecord, View, body_of_pixels, lift_outcome, view_change, visible_blocks
 
 __all__ = ["WATCHED_TYPES", "EpisodeObserver"]
 
@@ -257,6 +257,7 @@ class EpisodeObserver(py_trees.visitors.VisitorBase):
         sweep, self._sweep = self._sweep, None
         if sweep is None:
             return
+        outcome: SweepOutcome
         if not sweep.planned:
             outcome = "no_plan"
         elif sweep.motion_failed:
@@ -268,7 +269,7 @@ class EpisodeObserver(py_trees.visitors.VisitorBase):
             SweepRecord(
                 index=sweep.index,
                 t_s=sweep.t_s,
-                outcome=outcome,  # type: ignore[arg-type]  # one of SWEEP_OUTCOMES
+                outcome=outcome,
                 reason=sweep.reason,
                 target_px=(sweep.before.target_px, view.target_px if view is not None else None),
                 blocks_visible=(sweep.before.blocks_visible, view.blocks_visible if view is not None else None),

@@ -37,6 +37,17 @@ planning, its captures and identification as perception. It now counts to percep
 the demo episode its presentation planning was 31 ms of its 364 ms), and a node's initialise and
 terminate count with its update.
 
+Every episode is also watched through the oracle (:mod:`clutterbt.bench.episode_observer`: the
+target's visible pixels and the blocks visible at each perception, what each sweep changed, which
+block each lift aimed at and held), and a failed one gets a diagnosis
+(:func:`clutterbt.bench.diagnosis.diagnose`: exposure, identification, budget, manipulation,
+verification), printed as a table and kept in the JSON. Observation only: it changes nothing the
+robot does.
+
+``--method project`` runs the proposed policy with the project's method (the tree's ``method``
+parameter: below the threshold, lift the likeliest candidate to look at it); ``paper``, the
+default, is the paper's.
+
 JSON keys: docs/benchmarks.md, section "find-in-bin".
 """
 
@@ -70,6 +81,8 @@ from .diagnosis import Diagnosis, diagnose, taxonomy
 __all__ = [
     "BENCHMARK",
     "GOALS",
+    "LOOK_THRESHOLD",
+    "METHODS",
     "PAPER",
     "PHYSICS_PROFILES",
     "STAGES",
@@ -82,6 +95,8 @@ __all__ = [
     "aggregate",
     "choose_target",
     "configs_for",
+    "diagnosis_notes",
+    "diagnosis_table",
     "run_episode",
     "stage_of",
     "stage_split",
