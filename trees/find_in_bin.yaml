@@ -16,6 +16,8 @@ params:
   max_cycles: {type: int, default: 31, description: "perceive-act cycles at most: max_sweeps + max_lifts + 1"}
   method: {type: str, default: paper, choices: [paper, project], description: "paper: sweep whenever no candidate reaches the threshold; project: lift the likeliest candidate to look at it first"}
   look_threshold: {type: float, default: 0.1, description: "project method: least P(target) of the likeliest candidate to lift it when none reaches the threshold"}
+  verify_threshold: {type: float, default: 0.5, description: "least combined P(target) over the held views to keep a candidate lifted at the threshold"}
+  look_verify_threshold: {type: float, default: 0.8, description: "project method: the same for a candidate lifted below the threshold, to look at it"}
 blackboard:
   aside_spots: []
   sweeps: 0
@@ -57,16 +59,24 @@ root:
                                 name: FoundOrLikeliest
                                 memory: true
                                 children:
-                                  - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                  - sequence:
+                                      name: Found
+                                      memory: true
+                                      children:
+                                        - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                        - Set: {name: VerifyAsFound, value: $verify_threshold, output: "{verify_p_min}"}
+                                  # A look lift starts from a weaker prior (the likeliest candidate was the target in
+                                  # 46 % of the views, against 86 % at P >= 0.9), so verification asks for more.
                                   - sequence:
                                       name: LookAtLikeliest
                                       memory: true
                                       children:
                                         - Check: {name: ProjectMethod, value: $method, expected: project}
                                         - TargetFound: {name: LikeliestFound, scene: "{scene}", target: $target, threshold: $look_threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                        - Set: {name: VerifyAsLook, value: $look_verify_threshold, output: "{verify_p_min}"}
                             - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
                             - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
-                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}"}}
+                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}", verify_threshold: "{verify_p_min}"}}
                       - sequence:
                           name: TrySweep
                           memory: true

@@ -11,6 +11,7 @@ ports:
   target: {direction: in, type: dict, description: "{model: id, colour: name}"}
   done: {direction: out, type: bool, description: "true when the target is held"}
   aside_spots: {direction: inout, type: list, required: false, default: [], description: "spots [x, y, z] used by earlier put-asides (world, m): not reused"}
+  verify_threshold: {direction: in, type: float, required: false, default: 0.5, description: "least combined P(target) over the held views to keep it"}
 root:
   selector:
     name: LiftOrRecover
@@ -36,7 +37,7 @@ root:
                       name: Keep
                       memory: true
                       children:
-                        - VerifyHeld: {arm: right, camera: head, look_at: [0.70, -0.05, 0.05], target: "{target}", candidate: "{candidate}", probability: "{verified_p}"}
+                        - VerifyHeld: {arm: right, camera: head, look_at: [0.70, -0.05, 0.05], target: "{target}", candidate: "{candidate}", threshold: "{verify_threshold}", probability: "{verified_p}"}
                         - Set: {name: TargetHeld, value: true, output: "{done}"}
                   - sequence:
                       name: PutAside
