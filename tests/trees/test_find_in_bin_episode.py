@@ -124,10 +124,11 @@ def test_a_sweep_that_cannot_be_planned_while_sweeps_are_left_means_perceiving_a
 @pytest.mark.parametrize(("method", "lifts"), [("paper", 0), ("project", 1)])
 def test_below_the_threshold_only_the_projects_method_lifts_the_likeliest_candidate(tmp_path: Path, method: str, lifts: int) -> None:
     """Seed 2, target "a cube", the threshold check mocked to fail and no sweep allowed: the paper's method gives up
-    without a lift; the project's lifts the likeliest cube (P >= 0.1; its plan mocked to fail, to keep the test short).
+    without a lift; the project's lifts the likeliest cube (P >= 0.1; its plan mocked to fail, to keep the test short),
+    asking its verification for P >= 0.8.
     """
     params = {"target": {"model": 1}, "method": method, "max_sweeps": 0, "max_cycles": 1}
-    mocks = [mock("**/TryLift/FoundOrLikeliest/TargetFound", "FAILURE"), mock("**/PlanSuction", "FAILURE")]
+    mocks = [mock("**/TryLift/FoundOrLikeliest/Found/TargetFound", "FAILURE"), mock("**/PlanSuction", "FAILURE")]
     result = _episode("find_in_bin", params, tmp_path, mocks=mocks).result
     assert result.outcome == "FAILURE"
     assert py_trees.blackboard.Blackboard.storage.get("/lifts") == lifts
@@ -135,3 +136,5 @@ def test_below_the_threshold_only_the_projects_method_lifts_the_likeliest_candid
     events = read_events(tmp_path / "events.jsonl")
     looked = [e for e in events if e.get("event") == "status" and e["node"].endswith("/LikeliestFound") and e.get("new") == "SUCCESS"]
     assert len(looked) == lifts
+    if lifts:
+        assert py_trees.blackboard.Blackboard.storage.get("/verify_p_min") == 0.8, "a look lift's verification asks for more"
