@@ -171,7 +171,8 @@ class Config:
         paper: the key of the paper row shown beside it (:data:`PAPER`), or None.
         method: ``paper`` (sweep whenever no candidate reaches the threshold, as the paper) or
             ``project`` (then lift the likeliest candidate at P(target) >= :data:`LOOK_THRESHOLD`
-            to look at it; the tree's ``method`` parameter). Proposed policy only.
+            to look at it, and keep it only when verification gives it P >= 0.8, the tree's
+            ``look_verify_threshold``; the tree's ``method`` parameter). Proposed policy only.
     """
 
     name: str
