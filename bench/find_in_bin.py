@@ -37,6 +37,17 @@ planning, its captures and identification as perception. It now counts to percep
 the demo episode its presentation planning was 31 ms of its 364 ms), and a node's initialise and
 terminate count with its update.
 
+Every episode is also watched through the oracle (:mod:`clutterbt.bench.episode_observer`: the
+target's visible pixels and the blocks visible at each perception, what each sweep changed, which
+block each lift aimed at and held), and a failed one gets a diagnosis
+(:func:`clutterbt.bench.diagnosis.diagnose`: exposure, identification, budget, manipulation,
+verification), printed as a table and kept in the JSON. Observation only: it changes nothing the
+robot does.
+
+``--method project`` runs the proposed policy with the project's method (the tree's ``method``
+parameter: below the threshold, lift the likeliest candidate to look at it); ``paper``, the
+default, is the paper's.
+
 JSON keys: docs/benchmarks.md, section "find-in-bin".
 """
 
@@ -48,7 +59,7 @@ import random
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal, TypeAlias
 
@@ -65,9 +76,13 @@ from clutterbt.executive.bench.executor import (
 from clutterbt.executive.errors import UsageError
 from rich.table import Table
 
+from .diagnosis import Diagnosis, diagnose, taxonomy
+
 __all__ = [
     "BENCHMARK",
     "GOALS",
+    "LOOK_THRESHOLD",
+    "METHODS",
     "PAPER",
     "PHYSICS_PROFILES",
     "STAGES",
@@ -80,6 +95,8 @@ __all__ = [
     "aggregate",
     "choose_target",
     "configs_for",
+    "diagnosis_notes",
+    "diagnosis_table",
     "run_episode",
     "stage_of",
     "stage_split",
@@ -87,6 +104,11 @@ __all__ = [
 ]
 
 Policy: TypeAlias = Literal["proposed", "simple"]
+Method: TypeAlias = Literal["paper", "project"]
+METHODS: tuple[Method, ...] = ("paper", "project")
+"""The proposed policy's methods (``--method``): the paper's, and the project's past it (docs/benchmarks.md)."""
+LOOK_THRESHOLD = 0.1
+"""With the project's method, the least P(target) of the likeliest candidate to lift it when none reaches the threshold (the tree's ``look_threshold``)."""
 Stage: TypeAlias = Literal["perception", "planning", "physics", "executive"]
 
 STAGES: tuple[Stage, ...] = ("perception", "planning", "physics", "executive")
@@ -147,6 +169,10 @@ class Config:
         threshold: least P(target) to lift the target candidate.
         hidden_target: choose the target among blocks invisible to the head camera at the start.
         paper: the key of the paper row shown beside it (:data:`PAPER`), or None.
+        method: ``paper`` (sweep whenever no candidate reaches the threshold, as the paper) or
+            ``project`` (then lift the likeliest candidate at P(target) >= :data:`LOOK_THRESHOLD`
+            to look at it, and keep it only when verification gives it P >= 0.8, the tree's
+            ``look_verify_threshold``; the tree's ``method`` parameter). Proposed policy only.
     """
 
     name: str
@@ -155,17 +181,38 @@ class Config:
     threshold: float = 0.9
     hidden_target: bool = False
     paper: str | None = None
+    method: Method = "paper"
+
+    @property
+    def lift_threshold(self) -> float:
+        """The least P(target) at which the tree lifts a candidate: ``threshold``, or with the project's method :data:`LOOK_THRESHOLD`."""
+        return LOOK_THRESHOLD if self.method == "project" else self.threshold
 
 
 def configs_for(
-    table: str | None, policy: Policy = "proposed", criterion: int = 2, threshold: float = 0.9, hidden_target: bool = False
+    table: str | None,
+    policy: Policy = "proposed",
+    criterion: int = 2,
+    threshold: float = 0.9,
+    hidden_target: bool = False,
+    method: Method = "paper",
 ) -> list[Config]:
     """The policies of one run: a paper table's comparison, or (``table`` None) the one configuration given.
 
     II: criterion 1 vs 2, hidden targets, proposed policy at ``threshold``. III: thresholds 0.9, 0.5,
     0.3, proposed at ``criterion``. IV: proposed vs simple at ``criterion`` and ``threshold``. II
     always hides the target (the paper's setting); III and IV hide it when ``hidden_target``.
+    With ``method`` project every proposed configuration uses the project's method and its name
+    ends in ``-project`` (the single proposed configuration is named ``project``).
     """
+    configs = _paper_configs_for(table, policy, criterion, threshold, hidden_target)
+    if method == "paper":
+        return configs
+    return [replace(c, name="project" if table is None else f"{c.name}-project", method="project") if c.policy == "proposed" else c for c in configs]
+
+
+def _paper_configs_for(table: str | None, policy: Policy, criterion: int, threshold: float, hidden_target: bool) -> list[Config]:
+    """The configurations of :func:`configs_for` with the paper's method."""
     if table == "II":
         return [Config(f"criterion{c}", "proposed", c, threshold, True, f"II/criterion{c}") for c in (1, 2)]
     if table == "III":
@@ -231,6 +278,11 @@ class EpisodeRecord:
         peak_rss_mb: the peak resident memory of the worker process that ran it, MiB (set by the scheduler).
         cpu_s: the CPU time the worker process spent in the run, s (all its threads; on a shared
             machine the wall time also holds the time other processes had the cores).
+        diagnosis: why a failed episode failed, by the oracle (:func:`~clutterbt.bench.diagnosis.diagnose`:
+            ``{"kind", "detail", "text"}``); None for a success.
+        actions: every sweep and lift attempt in order, by the oracle (``SweepRecord.to_json``,
+            ``LiftRecord.to_json`` of :mod:`clutterbt.bench.diagnosis`).
+        views: every perception, by the oracle (``View.to_json``).
     """
 
     seed: int
@@ -248,6 +300,9 @@ class EpisodeRecord:
     attempts: int = 1
     peak_rss_mb: float | None = None
     cpu_s: float = 0.0
+    diagnosis: dict[str, Any] | None = None
+    actions: list[dict[str, Any]] = field(default_factory=list)
+    views: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -304,7 +359,8 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
 
     ``mean_sweeps``, ``mean_actions`` and ``mean_sim_time_s`` are over the successful episodes (as
     the paper's averages exclude failed rounds); ``all_episodes`` has the same means over every
-    episode. ``stages`` is each stage's share of the summed wall time. ``realtime_median`` is the
+    episode. ``diagnosis`` is the failure taxonomy of the episodes (:func:`~clutterbt.bench.diagnosis.taxonomy`).
+    ``stages`` is each stage's share of the summed wall time. ``realtime_median`` is the
     median of sim time / wall time per episode (``realtime_factor``: the same, its older name),
     ``realtime_cpu_median`` the same over the worker's CPU time (what a core of its own would give);
     ``worker_peak_rss_mb`` the largest peak memory of a worker; ``coasted_share`` the share of the summed sim time
@@ -345,6 +401,7 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
         "retried": [r.seed for r in records if r.attempts > 1],
         "coasted_share": round(sum(r.coasted_s for r in records) / total_sim, 4) if total_sim > 0 else None,
         "failures": dict(Counter(kind for r in records if (kind := failure_kind(r)) is not None).most_common()),
+        "diagnosis": taxonomy([r.to_json() for r in records]),
         "stages": stages,
         "episodes": [r.to_json() for r in records],
     }
@@ -434,6 +491,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
     import py_trees  # noqa: PLC0415 - heavy: imported when run
     from clutterbt.backends.sim.factory import create  # noqa: PLC0415
     from clutterbt.backends.sim.oracle import SimOracle  # noqa: PLC0415 - benchmark-only ground truth
+    from clutterbt.bench.episode_observer import EpisodeObserver  # noqa: PLC0415 - reads the oracle: only in the worker
     from clutterbt.executive.loading.load import load_tree  # noqa: PLC0415
     from clutterbt.executive.running.build import build_tree  # noqa: PLC0415
     from clutterbt.executive.running.runner import DEFAULT_TICK_PERIOD, Runner, RunSettings  # noqa: PLC0415
@@ -452,6 +510,8 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
             params: dict[str, Any] = {"target": target, "threshold": config.threshold}
             if config.policy == "proposed":
                 params["criterion"] = config.criterion
+                if config.method == "project":  # the paper's runs leave the tree's defaults alone
+                    params.update(method="project", look_threshold=LOOK_THRESHOLD)
             loaded = load_tree(TREES[config.policy], params=params)
             run_config = loaded.resolved.run
             out_dir = Path(task.keep_dir) / f"{config.name}-seed{task.seed}" if task.keep_dir is not None else None
@@ -461,11 +521,16 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 out_dir=out_dir,
                 render=out_dir is not None,
             )
-            runner = Runner(build_tree(loaded), backend=backend, settings=settings)
+            built = build_tree(loaded)
+            runner = Runner(built, backend=backend, settings=settings)
+            observer = EpisodeObserver(oracle, target, {id(b): built.types[path] for path, b in built.nodes}, backend.now)
+            built.tree.add_visitor(observer)
+            runner.on_tick = observer.on_tick
             start_wall = time.perf_counter()
             start_cpu = time.process_time()
             result = runner.run()
             cpu_s = time.process_time() - start_cpu
+            observer.finish()
             stages = stage_split(result.timing, time.perf_counter() - start_wall)
             storage = py_trees.blackboard.Blackboard.storage
             held_body = backend.suction_attached()
@@ -476,11 +541,16 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 and int(held_object.model) == target["model"]
                 and held_object.colour == target["colour"]
             )
+            outcome = "success" if success else "failure"
+            reason = f"{result.outcome}: {result.reason}"
+            diagnosis = diagnose(success=success, reason=reason, views=observer.views, lifts=observer.lifts, threshold=config.lift_threshold)
+            if observer.error is not None:
+                diagnosis = Diagnosis("other", "observer_error", f"the observer failed ({observer.error}): no diagnosis") if not success else None
             return EpisodeRecord(
                 seed=task.seed,
                 target=target,
-                outcome="success" if success else "failure",
-                reason=f"{result.outcome}: {result.reason}",
+                outcome=outcome,
+                reason=reason,
                 sweeps=int(storage.get("/sweeps", 0)),
                 lifts=int(storage.get("/lifts", 0)),
                 sim_s=float(result.clock_time),  # the run's own: the end-of-run checks may let the arm settle after it
@@ -492,6 +562,9 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord | None:
                 coasted_s=float(backend.info().get("coasted_s", 0.0)),
                 physics=str(backend.info().get("physics", "reference")),
                 cpu_s=float(cpu_s),
+                diagnosis=diagnosis.to_json() if diagnosis is not None else None,
+                actions=[a.to_json() for a in observer.actions],
+                views=[v.to_json() for v in observer.views],
             )
     finally:
         backend.close()
@@ -670,6 +743,44 @@ def stage_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, A
     return lines
 
 
+def diagnosis_table(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]]) -> Table:
+    """Why the failed episodes failed, per policy: one row per diagnosis and detail (:mod:`clutterbt.bench.diagnosis`)."""
+    table = Table(title="find-in-bin: why episodes failed (sim oracle; docs/benchmarks.md, find-in-bin diagnosis)")
+    for column, justify in (("policy", "left"), ("diagnosis", "left"), ("detail", "left"), ("n", "right"), ("share", "right"), ("seeds", "left")):
+        table.add_column(column, justify=justify)  # type: ignore[arg-type]  # rich's JustifyMethod literal
+    for config in configs:
+        figures = policies[config.name]
+        found = figures.get("diagnosis") or {}
+        failed = int(found.get("failed") or 0)
+        if not failed:
+            table.add_row(config.name, "-", "no failure", "0", "-", "")
+            continue
+        for row in found["rows"]:
+            seeds = ", ".join(str(s) for s in row["seeds"])
+            table.add_row(config.name, row["kind"], row["detail"].replace("_", " "), str(row["n"]), f"{row['n'] / failed:.2f}", seeds)
+        table.add_section()
+    return table
+
+
+def diagnosis_notes(configs: Sequence[Config], policies: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Per policy: the lifts by outcome, the share that got a plan, and what the sweeps changed in the camera's picture."""
+    lines: list[str] = []
+    for config in configs:
+        found = policies[config.name].get("diagnosis") or {}
+        lifts = found.get("lifts") or {}
+        if lifts:
+            outcomes = ", ".join(f"{n} {kind.replace('_', ' ')}" for kind, n in lifts.items())
+            lines.append(f"lifts {config.name}: {outcomes}; planned {found['lifts_planned_share'] * 100:.0f} %")
+        sweeps = found.get("sweeps") or {}
+        if sweeps.get("n"):
+            changed, delta = sweeps["mean_view_changed"], sweeps["mean_blocks_visible_change"]
+            lines.append(
+                f"sweeps {config.name}: {sweeps['n']}; block pixels changed {_fmt(changed * 100 if changed is not None else None, 0, ' %')} on average, "
+                f"blocks visible {_fmt(delta, 1)} per sweep, target uncovered by {sweeps['target_uncovered']}"
+            )
+    return lines
+
+
 class FindInBinBench:
     """The benchmark object named by the ``clutterbt.benchmarks`` entry point ``find-in-bin``."""
 
@@ -680,6 +791,12 @@ class FindInBinBench:
         parser.add_argument("--policy", choices=tuple(TREES), default="proposed", help="proposed (find_in_bin) or simple (find_in_bin_simple)")
         parser.add_argument("--criterion", type=int, choices=(1, 2), default=2, help="sweep criterion of the proposed policy (default 2)")
         parser.add_argument("--threshold", type=float, default=0.9, help="least P(target) to lift it (default 0.9)")
+        parser.add_argument(
+            "--method",
+            choices=METHODS,
+            default="paper",
+            help=f"proposed policy: paper (default), or project (below the threshold, lift the likeliest candidate at P >= {LOOK_THRESHOLD:g} to look at it)",
+        )
         parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (default 10; each takes 1-3 min of wall time)")
         add_executor_arguments(parser)
         add_physics_argument(parser)
@@ -707,7 +824,9 @@ class FindInBinBench:
         if args.max_sim_s is not None and not args.max_sim_s > 0:
             raise UsageError(f"--max-sim-s {args.max_sim_s:g}: expected a positive number of seconds")
         executor = executor_from_args(args)
-        configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target)
+        if args.method == "project" and args.policy != "proposed" and args.table is None:
+            raise UsageError("--method project: only the proposed policy has methods")
+        configs = configs_for(args.table, args.policy, args.criterion, args.threshold, args.hidden_target, args.method)
         keep = str(args.keep_runs) if args.keep_runs is not None else None
         sim_options = physics_options(args.physics, _sim_options(args.sim_opt))
         collected = collect(configs, args.seed, args.episodes, executor, args.max_sim_s, keep, sim_options=sim_options)
@@ -741,10 +860,11 @@ class FindInBinBench:
             "sim time = the paper's execution time. stages: shares of the run's wall time.",
             *stage_notes(configs, policies),
             *goal_notes(configs, policies),
+            *diagnosis_notes(configs, policies),
         ]
         if len(used) < args.episodes:
             notes.append(f"only {len(used)} of {args.episodes} episodes: the seed budget ran out (too few scenes with a hidden block)")
-        return BenchResult(figures, _table(configs, policies, title), notes)
+        return BenchResult(figures, _table(configs, policies, title), notes, [diagnosis_table(configs, policies)])
 
 
 PHYSICS_PROFILES: tuple[str, ...] = ("reference", "fast")

@@ -20,6 +20,10 @@ params:
   max_cycles: {type: int, default: 31, description: "perceive-act cycles at most: max_sweeps + max_lifts + 1"}
   max_dry_seals: {type: int, default: 3, description: "lifts in a row without a seal before the search stops (the vacuum supply is suspect)"}
   max_bad_frames: {type: int, default: 3, description: "captures in a row without a usable frame before the search stops (the camera is suspect)"}
+  method: {type: str, default: paper, choices: [paper, project], description: "paper: sweep whenever no candidate reaches the threshold; project: lift the likeliest candidate to look at it first"}
+  look_threshold: {type: float, default: 0.1, description: "project method: least P(target) of the likeliest candidate to lift it when none reaches the threshold"}
+  verify_threshold: {type: float, default: 0.5, description: "least combined P(target) over the held views to keep a candidate lifted at the threshold"}
+  look_verify_threshold: {type: float, default: 0.8, description: "project method: the same for a candidate lifted below the threshold, to look at it"}
 blackboard:
   aside_spots: []
   sweeps: 0
@@ -67,10 +71,34 @@ root:
                           name: TryLift
                           memory: true
                           children:
-                            - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                            # The project's method (docs/benchmarks.md, find-in-bin, "method: project"): when
+                            # no candidate reaches the threshold, lift the likeliest one and let verification
+                            # look at it rather than sweep. Measured with the paper's method (40 episodes): the
+                            # likeliest candidate below the threshold was the target in 46 % of the views, a
+                            # sweep made the target found in 5 % of the cycles, and a wrong block lifted is put
+                            # aside, out of the target's way. With method paper the second branch fails at once.
+                            - selector:
+                                name: FoundOrLikeliest
+                                memory: true
+                                children:
+                                  - sequence:
+                                      name: Found
+                                      memory: true
+                                      children:
+                                        - TargetFound: {scene: "{scene}", target: $target, threshold: $threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                        - Set: {name: VerifyAsFound, value: $verify_threshold, output: "{verify_p_min}"}
+                                  # A look lift starts from a weaker prior (the likeliest candidate was the target in
+                                  # 46 % of the views, against 86 % at P >= 0.9), so verification asks for more.
+                                  - sequence:
+                                      name: LookAtLikeliest
+                                      memory: true
+                                      children:
+                                        - Check: {name: ProjectMethod, value: $method, expected: project}
+                                        - TargetFound: {name: LikeliestFound, scene: "{scene}", target: $target, threshold: $look_threshold, candidate: "{candidate}", probability: "{p_target}"}
+                                        - Set: {name: VerifyAsLook, value: $look_verify_threshold, output: "{verify_p_min}"}
                             - Check: {name: LiftsLeft, value: "{lifts}", op: "<", expected: $max_lifts}
                             - Increment: {name: CountLift, value: "{lifts}", result: "{lifts}"}
-                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}", dry_seals: "{dry_seals}"}}
+                            - subtree: {file: lift_and_verify, name: LiftAndVerify, ports: {scene: "{scene}", candidate: "{candidate}", target: $target, done: "{done}", aside_spots: "{aside_spots}", dry_seals: "{dry_seals}", verify_threshold: "{verify_p_min}"}}
                       # The vacuum did not seal on max_dry_seals lifts in a row: stop the search (the outcome says why).
                       - Check: {name: SuctionSuspect, value: "{dry_seals}", op: ">=", expected: $max_dry_seals}
                       - sequence:
