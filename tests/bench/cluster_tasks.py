@@ -11,7 +11,7 @@ from pathlib import Path
 from clutterbt.bench.find_in_bin import EpisodeRecord, EpisodeTask, run_episode
 
 KILL_AFTER_S = 1.5
-"""Wall seconds into the first attempt at which its worker is killed (the episode takes longer)."""
+"""Wall seconds into the first attempt at which its worker is killed (or at its end, if sooner)."""
 
 
 @dataclass(frozen=True)
@@ -27,4 +27,8 @@ def killed_once(task: DoomedTask) -> EpisodeRecord | None:
     if not marker.exists():
         marker.write_text("killed mid-episode", encoding="utf-8")
         threading.Timer(KILL_AFTER_S, os.kill, (os.getpid(), signal.SIGKILL)).start()
+        run_episode(task.episode)
+        # A fast machine may finish the episode before the timer: the worker still dies before its
+        # result is reported, which is what the executor sees of a death mid-task either way.
+        os.kill(os.getpid(), signal.SIGKILL)
     return run_episode(task.episode)
