@@ -45,7 +45,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from clutterbt.bench.find_in_bin import stage_split, wilson_interval
 from clutterbt.executive.bench.base import BenchResult, available_cpus, median, progress_bar
+from clutterbt.executive.cli.args import assignments
 from clutterbt.executive.errors import UsageError
+from clutterbt.executive.loading.load import load_tree
 from rich.table import Table
 
 if TYPE_CHECKING:
@@ -238,6 +240,7 @@ class EpisodeTask:
     max_sim_s: float | None = None
     keep_dir: str | None = None
     sim_options: tuple[tuple[str, str], ...] = ()
+    tree_settings: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass
@@ -333,7 +336,7 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord:
                 params["relocate"] = False
             else:
                 params["placement"] = task.policy
-            loaded = load_tree("clear_then_grasp", params=params)
+            loaded = load_tree("clear_then_grasp", params=params, set_text=dict(task.tree_settings))
             run_config = loaded.resolved.run
             out_dir = Path(task.keep_dir) / f"{task.policy}-seed{task.seed}" if task.keep_dir is not None else None
             settings = RunSettings(
@@ -456,10 +459,14 @@ def collect(
     max_sim_s: float | None = None,
     keep_dir: str | None = None,
     sim_options: tuple[tuple[str, str], ...] = (),
+    tree_settings: tuple[tuple[str, str], ...] = (),
     episode: Callable[[EpisodeTask], EpisodeRecord] = run_episode,
 ) -> dict[str, list[EpisodeRecord]]:
-    """Every policy on seeds ``seed .. seed + episodes - 1``; records in seed order whatever the workers' finishing order."""
-    tasks = [EpisodeTask(policy, s, max_sim_s, keep_dir, sim_options) for s in range(seed, seed + episodes) for policy in policies]
+    """Every policy on seeds ``seed .. seed + episodes - 1``; records in seed order whatever the workers' finishing order.
+
+    ``tree_settings``: ``--set`` texts (name, value) for the tree's parameters, in every episode.
+    """
+    tasks = [EpisodeTask(policy, s, max_sim_s, keep_dir, sim_options, tree_settings) for s in range(seed, seed + episodes) for policy in policies]
     results: dict[tuple[str, int], EpisodeRecord] = {}
     with progress_bar("clear-then-grasp episodes", len(tasks)) as advance:
         if workers <= 1:
@@ -483,7 +490,7 @@ class ClearThenGraspBench:
     help = "paper B in the sim: completion, relocations against the oracle's minimum, disturbance and speed, per placement policy"
 
     def configure(self, parser: argparse.ArgumentParser) -> None:
-        """``--episodes``, ``--policy``, ``--workers``, ``--max-sim-s``, ``--keep-runs``, ``--sim-opt``."""
+        """``--episodes``, ``--policy``, ``--workers``, ``--max-sim-s``, ``--keep-runs``, ``--sim-opt``, ``--set``."""
         parser.add_argument("--episodes", type=int, default=10, help="seeds (episodes per policy; default 10)")
         parser.add_argument("--policy", choices=POLICIES, action="append", help="run only this policy (repeatable; default: all four)")
         parser.add_argument(
@@ -493,6 +500,13 @@ class ClearThenGraspBench:
         parser.add_argument("--keep-runs", default=None, metavar="DIR", help="keep each episode's run folder (report.html) under DIR")
         parser.add_argument(
             "--sim-opt", action="append", default=[], metavar="KEY=VALUE", help="an option of the sim backend for every episode (repeatable)"
+        )
+        parser.add_argument(
+            "--set",
+            action="append",
+            default=[],
+            metavar="NAME=VALUE",
+            help="a parameter of clear_then_grasp.yaml for every episode, e.g. size_check=false (repeatable; the policy's own are set by --policy)",
         )
 
     def run(self, args: argparse.Namespace) -> BenchResult:
@@ -505,11 +519,24 @@ class ClearThenGraspBench:
             if not sep or not key:
                 raise UsageError(f"--sim-opt needs KEY=VALUE, got {text!r}")
             options.append((key, value))
+        settings = assignments(args.set, "--set")
+        for name in ("target", "placement", "relocate"):
+            if name in settings:
+                raise UsageError(f"--set {name}=...: the benchmark sets {name} itself (the scene's target class, --policy)")
         policies = tuple(args.policy or POLICIES)
         workers = max(1, args.workers if args.workers is not None else available_cpus())
+        if settings:  # a bad name or value is a usage error here, not in every worker
+            load_tree("clear_then_grasp", set_text=settings)
         began = time.perf_counter()
         records = collect(
-            policies, int(args.seed), int(args.episodes), workers, max_sim_s=args.max_sim_s, keep_dir=args.keep_runs, sim_options=tuple(options)
+            policies,
+            int(args.seed),
+            int(args.episodes),
+            workers,
+            max_sim_s=args.max_sim_s,
+            keep_dir=args.keep_runs,
+            sim_options=tuple(options),
+            tree_settings=tuple(settings.items()),
         )
         figures = {policy: aggregate(recs) for policy, recs in records.items()}
         notes = [line for policy in policies for line in goal_notes(policy, figures[policy])]
@@ -518,6 +545,7 @@ class ClearThenGraspBench:
             "policy",
             "n",
             "completion [95% CI]",
+            "solvable: completion",
             "relocations (oracle min)",
             "unnecessary",
             "new interf.",
@@ -553,6 +581,7 @@ class ClearThenGraspBench:
             "workers": workers,
             "max_sim_s": args.max_sim_s,
             "sim_options": dict(options),
+            "tree_settings": settings,
             "policies": figures,
             "paper": {"experiment": "Fig. 7: an apple, two interfering cups moved in sequence, then the grasp; no figures reported"},
             "goals": GOALS,

@@ -19,6 +19,8 @@ params:
   max_relocations: {type: int, default: 6, description: "relocation attempts at most (a failed one counts)"}
   max_cycles: {type: int, default: 10, description: "perceive-decide cycles at most (a failed move is retried from a new perception)"}
   max_grasps: {type: int, default: 2, description: "attempts at the final grasp; after a failed one (no plan, closed on nothing, slipped) the table is perceived again"}
+  min_score: {type: float, default: 0.15, description: "least detection score kept (low: each label is vetted by the cluster's height)"}
+  size_check: {type: bool, default: true, description: "a detection labels only a cluster as tall as its class stands (false: the detector's word alone)"}
   max_empty_grasps: {type: int, default: 2, description: "closes in a row on nothing before the run stops (the fingers or the perception are suspect)"}
 blackboard:
   relocations: 0
@@ -49,7 +51,7 @@ root:
                     name: PerceiveInTime
                     duration: 30.0
                     child:
-                      PerceiveTable: {camera: overhead, target: $target, estimate: "{estimate}"}
+                      PerceiveTable: {camera: overhead, target: $target, min_score: $min_score, size_check: $size_check, estimate: "{estimate}"}
                 # A grasp that no movable set of obstacles frees will not be freed by perceiving again:
                 # the search stops there (FindInterfering's message says which obstacles cannot be picked up).
                 - selector:
@@ -141,7 +143,7 @@ root:
                           memory: true
                           children:
                             - Check: {name: FirstAttempt, value: "{grasps}", op: "==", expected: 0}
-                            - PerceiveTable: {name: PerceiveAgain, camera: overhead, target: $target, estimate: "{estimate}"}
+                            - PerceiveTable: {name: PerceiveAgain, camera: overhead, target: $target, min_score: $min_score, size_check: $size_check, estimate: "{estimate}"}
                       - Increment: {name: CountGrasp, value: "{grasps}", result: "{grasps}"}
                       - subtree: {file: grasp_target, name: GraspTarget, ports: {estimate: "{estimate}", empty_grasps: "{empty_grasps}"}}
             - sequence:

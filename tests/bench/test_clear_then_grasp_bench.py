@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Iterator
 
 import py_trees
 import pytest
-from clutterbt.bench.clear_then_grasp import MAX_INTERFERING, MAX_OBJECTS, EpisodeRecord, EpisodeTask, aggregate, run_episode, scene_spec
+from clutterbt.bench.clear_then_grasp import (
+    MAX_INTERFERING,
+    MAX_OBJECTS,
+    ClearThenGraspBench,
+    EpisodeRecord,
+    EpisodeTask,
+    aggregate,
+    run_episode,
+    scene_spec,
+)
+from clutterbt.executive.errors import TreeError, UsageError
 from clutterbt.skills.clear_then_grasp.types import CLASSES
 
 
@@ -80,3 +91,20 @@ def test_an_episode_runs_the_tree_on_the_detector_and_ends_with_the_target_lifte
     assert record.relocations == record.oracle_minimum == 0
     assert record.unnecessary == record.new_interferences == record.disturbed == 0
     assert 0.0 < record.sim_s <= 60.0
+
+
+def _args(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--seed", type=int, default=0)
+    ClearThenGraspBench().configure(parser)
+    return parser.parse_args(list(argv))
+
+
+def test_set_may_not_take_what_the_benchmark_sets_itself() -> None:
+    with pytest.raises(UsageError, match=r"--set target=\.\.\.: the benchmark sets target itself"):
+        ClearThenGraspBench().run(_args("--episodes", "1", "--set", "target=cup"))
+
+
+def test_set_names_a_parameter_the_tree_does_not_have_before_any_episode_runs() -> None:
+    with pytest.raises(TreeError, match="--set: tree 'clear_then_grasp' has no parameter 'nonsense'"):
+        ClearThenGraspBench().run(_args("--episodes", "1", "--workers", "1", "--set", "nonsense=1"))

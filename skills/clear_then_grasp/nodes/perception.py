@@ -4,7 +4,16 @@ A thin wrapper: capture a frame from the backend's camera, run the SSD
 (:class:`~clutterbt.skills.clear_then_grasp.detection.detector.Detector`, loaded once per run and
 shared through the run's resources), then
 :func:`~clutterbt.skills.clear_then_grasp.obstacles.association.estimate_table` with the robot
-self-filter at the arm's measured joints (the MICO2 reaches over the table in the camera's view).
+self-filter at the arm's measured joints (the MICO2 reaches over the table in the camera's view)
+and the class-height check (:mod:`~clutterbt.skills.clear_then_grasp.obstacles.class_size`).
+
+**Why ``min_score`` is 0.15, not the detector's usual 0.5.** Alone, the SSD's scores are too weak
+to name the target: on the overhead frames of benchmark seeds 0-31 the best target-class detection
+at 0.5 or more was on the target 19 times, on nothing 12 times and on another object once (a
+bottle taken for the cup). With the height check a detection can only label a cluster that stands
+as tall as its class, so a low score no longer puts a label on the wrong object: at 0.15 the target
+was found in all 32 scenes and nothing else was taken for it (0.2: 30, 0.1: 32). docs/clear_then_grasp.md,
+"Target association", has the table.
 """
 
 from __future__ import annotations
@@ -23,10 +32,16 @@ if TYPE_CHECKING:
     from clutterbt.backends.types import RGBDFrame
     from clutterbt.skills.clear_then_grasp.detection.detector import Detector
 
-__all__ = ["DETECTOR", "PerceiveTable"]
+__all__ = ["DETECTION_FLOOR", "DETECTOR", "SIZE_CHECK", "PerceiveTable"]
 
 DETECTOR = "clutterbt.skills.clear_then_grasp.detector"
 """The run resource holding the loaded SSD."""
+
+SIZE_CHECK = "clutterbt.skills.clear_then_grasp.size_check"
+"""The run resource holding the class-height check (the object table read once per run)."""
+
+DETECTION_FLOOR = 0.05
+"""The shared detector's own score threshold: the lowest ``min_score`` a PerceiveTable can ask for."""
 
 
 class PerceiveTable(RobotNode):
@@ -39,7 +54,18 @@ class PerceiveTable(RobotNode):
     INPUT_PORTS = {
         "camera": PortInformation(str, description="the backend camera looking at the table"),
         "target": PortInformation(one_of(*CLASSES), description="the class to grasp: apple, banana, cup or bottle (the detector's classes)"),
-        "min_score": PortInformation(float, required=False, default_value=0.5, description="least detection score kept"),
+        "min_score": PortInformation(
+            float,
+            required=False,
+            default_value=0.15,
+            description="least detection score kept (0.05-1; low, because the height check vets each label)",
+        ),
+        "size_check": PortInformation(
+            bool,
+            required=False,
+            default_value=True,
+            description="a detection labels only a cluster as tall as its class stands (±10 %, at least 1 cm)",
+        ),
     }
     OUTPUT_PORTS = {
         "estimate": PortInformation(TableEstimate, description="the detections, the objects on the table and which is the target"),
@@ -48,10 +74,11 @@ class PerceiveTable(RobotNode):
     def detector(self) -> Detector:
         from clutterbt.skills.clear_then_grasp.detection.detector import Detector  # noqa: PLC0415 - torch is loaded on the first detection, not by the catalog
 
-        return self.shared(DETECTOR, Detector.load)
+        return self.shared(DETECTOR, lambda: Detector.load(score_threshold=DETECTION_FLOOR))
 
     def update(self) -> Status:
         from clutterbt.skills.clear_then_grasp.obstacles.association import estimate_table  # noqa: PLC0415 - open3d/scipy when used
+        from clutterbt.skills.clear_then_grasp.obstacles.class_size import SizeCheck  # noqa: PLC0415
         from clutterbt.skills.clear_then_grasp.obstacles.extract import ExtractionError  # noqa: PLC0415
         from clutterbt.skills.core.perception.self_filter import self_filter  # noqa: PLC0415
 
@@ -63,19 +90,26 @@ class PerceiveTable(RobotNode):
         frame, problem = checked_capture(cameras[name], self.clock.now())
         if frame is None:
             return self.fail(problem)
-        joints = self.joint_positions()
         min_score = float(self.get_input("min_score"))
+        if not DETECTION_FLOOR <= min_score <= 1.0:
+            return self.fail(f"min_score must be in [{DETECTION_FLOOR}, 1], got {min_score}")
+        joints = self.joint_positions()
+        size_check = self.shared(SIZE_CHECK, SizeCheck.for_table) if bool(self.get_input("size_check")) else None
         detections = [d for d in self.detector().detect(frame.rgb) if d.score >= min_score]
         try:
-            estimate = estimate_table(frame, detections, target, self.backend.workspace.table, exclude=self_filter(self.backend.description, joints))
+            estimate = estimate_table(
+                frame, detections, target, self.backend.workspace.table, exclude=self_filter(self.backend.description, joints), size_check=size_check
+            )
         except (ExtractionError, ValueError) as error:
             return self.fail(f"perception failed: {error}")
         self.set_output("estimate", estimate)
         if self.records_artifacts:
             self._record(frame, estimate)
         if estimate.target is None:
-            seen = ", ".join(f"{d.label} {d.score:.2f}" for d in estimate.detections) or "nothing"
-            return self.fail(f"target not detected: no {target} on the table (detected: {seen})")
+            seen = ", ".join(f"{d.label} {d.score:.2f}" for d in estimate.detections[:8]) or "nothing"
+            band = size_check.band(target) if size_check is not None else None
+            standing = f" standing {band[0] * 100:.1f}-{band[1] * 100:.1f} cm tall" if band is not None else ""
+            return self.fail(f"target not detected: no {target}{standing} on the table (detected: {seen})")
         obj = estimate.objects[estimate.target]
         self.feedback_message = (
             f"{target} found (score {obj.score:.2f}) at ({obj.position[0]:.3f}, {obj.position[1]:.3f}) among {len(estimate.objects)} objects"

@@ -10,9 +10,11 @@ image through ``rgb_intrinsics`` and that pose (:func:`~clutterbt.skills.core.pe
 its *share* is that count over its points. A cluster is a candidate when its share is at least
 ``min_share`` (0.5: most of it is inside the box, so a tall neighbour whose top leans into the
 target's box, or a big cluster the box only grazes, is not the target however many points it
-puts there); the candidate with the most points inside is the detection's cluster (equal counts:
-the larger share, then the lower id). No candidate: the detection has no cluster (it is a false
-detection, or its object was not extracted).
+puts there) and, with a :class:`~.class_size.SizeCheck`, when its height fits the detection's
+class (a bottle's box on a 9.5 cm cluster is not that cluster's label); the candidate with the
+most points inside is the detection's cluster (equal counts: the larger share, then the lower id).
+No candidate: the detection has no cluster (it is a false detection, its object was not
+extracted, or nothing under its box stands as its class does).
 
 :func:`estimate_table` runs extraction and the association for every detection, best score first,
 each on the clusters not claimed by a better one, and names the target: the cluster of the
@@ -30,6 +32,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from clutterbt.backends.types import RGBDFrame
 from clutterbt.backends.workspace import TableGeometry
+from clutterbt.skills.clear_then_grasp.obstacles.class_size import SizeCheck
 from clutterbt.skills.clear_then_grasp.obstacles.extract import DEFAULT_PARAMS, Exclude, ExtractionParams, extract_objects
 from clutterbt.skills.clear_then_grasp.types import CLASSES, Detection, FloatArray, TableEstimate, TableObject
 from clutterbt.skills.core.perception.projection import colour_model, in_box, project_points
@@ -63,7 +66,13 @@ def box_counts(frame: RGBDFrame, objects: Sequence[TableObject], box: tuple[floa
 
 
 def associate(
-    frame: RGBDFrame, objects: Sequence[TableObject], detection: Detection, *, min_share: float = MIN_SHARE, exclude: frozenset[int] = frozenset()
+    frame: RGBDFrame,
+    objects: Sequence[TableObject],
+    detection: Detection,
+    *,
+    min_share: float = MIN_SHARE,
+    exclude: frozenset[int] = frozenset(),
+    size_check: SizeCheck | None = None,
 ) -> int | None:
     """The index in ``objects`` of the detection's cluster (the module docstring's rule), or None.
 
@@ -73,11 +82,14 @@ def associate(
         detection: its box in the frame's colour image.
         min_share: least share of a cluster's points inside the box.
         exclude: indices not to consider (claimed by better detections).
+        size_check: when given, only clusters whose height fits the detection's class are candidates.
     """
     counts, shares = box_counts(frame, objects, detection.box)
     best: tuple[float, float, int] | None = None
     for i in range(len(objects)):
         if i in exclude or counts[i] == 0 or shares[i] < min_share:
+            continue
+        if size_check is not None and not size_check.fits(detection.label, objects[i].height):
             continue
         key = (counts[i], shares[i], -i)
         if best is None or key > best:
@@ -86,18 +98,23 @@ def associate(
 
 
 def associate_all(
-    frame: RGBDFrame, objects: Sequence[TableObject], detections: Sequence[Detection], *, min_share: float = MIN_SHARE
+    frame: RGBDFrame,
+    objects: Sequence[TableObject],
+    detections: Sequence[Detection],
+    *,
+    min_share: float = MIN_SHARE,
+    size_check: SizeCheck | None = None,
 ) -> list[int | None]:
     """Each detection's cluster (index in ``objects``, or None), in the order of ``detections``.
 
     Detections are associated best score first (equal scores: in the given order), each on the
-    clusters no better detection has claimed.
+    clusters no better detection has claimed (and, with ``size_check``, whose height fits its class).
     """
     order = sorted(range(len(detections)), key=lambda k: -detections[k].score)
     claimed: set[int] = set()
     result: list[int | None] = [None] * len(detections)
     for k in order:
-        index = associate(frame, objects, detections[k], min_share=min_share, exclude=frozenset(claimed))
+        index = associate(frame, objects, detections[k], min_share=min_share, exclude=frozenset(claimed), size_check=size_check)
         if index is not None:
             claimed.add(index)
         result[k] = index
@@ -113,6 +130,7 @@ def estimate_table(
     params: ExtractionParams = DEFAULT_PARAMS,
     min_share: float = MIN_SHARE,
     exclude: Exclude | None = None,
+    size_check: SizeCheck | None = None,
 ) -> TableEstimate:
     """Paper B's perception of one frame: the objects on the table, which are what, and which is the target.
 
@@ -124,6 +142,7 @@ def estimate_table(
         params: obstacle extraction's thresholds.
         min_share: the association's least share.
         exclude: the robot self-filter (:func:`~.extract.extract_objects`).
+        size_check: the class heights a cluster must fit to take a detection's label (None: any).
 
     Returns:
         A :class:`TableEstimate`: the detections best first; every cluster, labelled (``label``,
@@ -139,7 +158,7 @@ def estimate_table(
     ranked = tuple(sorted(detections, key=lambda d: -d.score))
     extraction = extract_objects(frame, table, params, exclude=exclude)
     objects = list(extraction.objects)
-    clusters = associate_all(frame, objects, ranked, min_share=min_share)
+    clusters = associate_all(frame, objects, ranked, min_share=min_share, size_check=size_check)
     target: int | None = None
     for detection, index in zip(ranked, clusters, strict=True):
         if index is None:

@@ -14,6 +14,7 @@ import pytest
 pytest.importorskip("pybullet")
 
 from clutterbt.skills.clear_then_grasp.obstacles.association import associate, associate_all, box_counts, estimate_table
+from clutterbt.skills.clear_then_grasp.obstacles.class_size import SizeCheck
 from clutterbt.skills.clear_then_grasp.obstacles.extract import extract_objects
 from clutterbt.skills.clear_then_grasp.obstacles.interference import paper_interfering
 from clutterbt.skills.clear_then_grasp.types import Detection, TableEstimate, TableObject
@@ -120,3 +121,36 @@ def test_an_unknown_target_class_is_refused(fig7: Scene) -> None:
 def test_on_the_perceived_fig7_scene_the_paper_rule_moves_the_two_cups(fig7: Scene, estimate: TableEstimate) -> None:
     cups = {_nearest(estimate.objects, fig7.truth[name].position) for name in ("white cup", "pink cup")}
     assert set(paper_interfering(estimate)) == cups
+
+
+def test_with_the_size_check_a_box_labels_only_a_cluster_as_tall_as_its_class(
+    fig7: Scene, objects: tuple[TableObject, ...], detections: tuple[Detection, ...]
+) -> None:
+    check = SizeCheck.for_table()
+    apple_box = next(d for d in detections if d.label == "apple").box
+    apple = _nearest(objects, fig7.truth["apple"].position)
+    called_bottle = Detection("bottle", 0.9, apple_box)
+    assert associate(fig7.frame, objects, called_bottle) == apple, "the detector's word alone"
+    assert associate(fig7.frame, objects, called_bottle, size_check=check) is None, "a 6 cm cluster is no standing bottle"
+    assert associate_all(fig7.frame, objects, detections, size_check=check) == associate_all(fig7.frame, objects, detections)
+
+
+def test_a_confident_wrong_box_does_not_hide_the_target_behind_a_weaker_right_one(
+    fig7: Scene, objects: tuple[TableObject, ...], detections: tuple[Detection, ...]
+) -> None:
+    """The bench's seed 2: the cup's best box lay on a 21 cm bottle; the cup itself scored 0.33."""
+    bottle_box = _box_of(fig7, objects, detections, "bottle")
+    cup_box = _box_of(fig7, objects, detections, "white cup")
+    cup = _nearest(objects, fig7.truth["white cup"].position)
+    boxes = [Detection("cup", 0.6, bottle_box), Detection("cup", 0.3, cup_box)]
+    plain = estimate_table(fig7.frame, boxes, "cup", fig7.stage.table, exclude=fig7.stage.exclude())
+    checked = estimate_table(fig7.frame, boxes, "cup", fig7.stage.table, exclude=fig7.stage.exclude(), size_check=SizeCheck.for_table())
+    assert plain.target == _nearest(objects, fig7.truth["bottle"].position), "without the check the bottle is taken for the cup"
+    assert checked.target == cup
+
+
+def _box_of(fig7: Scene, objects: tuple[TableObject, ...], detections: tuple[Detection, ...], name: str) -> tuple[float, float, float, float]:
+    """The box of the detection whose cluster is ``name``'s (the one nearest its true position)."""
+    index = _nearest(objects, fig7.truth[name].position)
+    clusters = associate_all(fig7.frame, objects, detections)
+    return next(d.box for d, c in zip(detections, clusters, strict=True) if c == index)
