@@ -19,7 +19,7 @@ params:
   max_relocations: {type: int, default: 6, description: "relocation attempts at most (a failed one counts)"}
   max_cycles: {type: int, default: 10, description: "perceive-decide cycles at most (a failed move is retried from a new perception)"}
   max_grasps: {type: int, default: 2, description: "attempts at the final grasp; after a failed one (no plan, closed on nothing, slipped) the table is perceived again"}
-  min_score: {type: float, default: 0.15, description: "least detection score kept (low: each label is vetted by the cluster's height)"}
+  min_score: {type: float, default: 0.1, description: "least detection score kept (low: each label is vetted by the cluster's height)"}
   size_check: {type: bool, default: true, description: "a detection labels only a cluster as tall as its class stands (false: the detector's word alone)"}
   max_empty_grasps: {type: int, default: 2, description: "closes in a row on nothing before the run stops (the fingers or the perception are suspect)"}
 blackboard:

@@ -7,13 +7,14 @@ shared through the run's resources), then
 self-filter at the arm's measured joints (the MICO2 reaches over the table in the camera's view)
 and the class-height check (:mod:`~clutterbt.skills.clear_then_grasp.obstacles.class_size`).
 
-**Why ``min_score`` is 0.15, not the detector's usual 0.5.** Alone, the SSD's scores are too weak
+**Why ``min_score`` is 0.1, not the detector's usual 0.5.** Alone, the SSD's scores are too weak
 to name the target: on the overhead frames of benchmark seeds 0-31 the best target-class detection
 at 0.5 or more was on the target 19 times, on nothing 12 times and on another object once (a
 bottle taken for the cup). With the height check a detection can only label a cluster that stands
-as tall as its class, so a low score no longer puts a label on the wrong object: at 0.15 the target
-was found in all 32 scenes and nothing else was taken for it (0.2: 30, 0.1: 32). docs/clear_then_grasp.md,
-"Target association", has the table.
+as tall as its class, so a low score no longer puts a label on the wrong object: over 164 scenes
+(seeds 0-31, 100-131 and 1000-1099) nothing else was taken for the target at any threshold tried
+(0.1-0.5; 0.05-0.15 on 1000-1099), and at 0.1 the target was found in 163. docs/clear_then_grasp.md, "The class-height
+check", has the tables and why 0.1 rather than the floor.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ class PerceiveTable(RobotNode):
         "min_score": PortInformation(
             float,
             required=False,
-            default_value=0.15,
+            default_value=0.1,
             description="least detection score kept (0.05-1; low, because the height check vets each label)",
         ),
         "size_check": PortInformation(
