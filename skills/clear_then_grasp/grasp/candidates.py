@@ -83,8 +83,13 @@ class GraspParams:
         pad_clearance_m: no column sample this close to a pad's tip or sides, m.
         table_clearance_m: the hand's lowest point stays this far above the table, m (the planning
             scene's margin, 5 mm, plus 3 mm).
-        hold_below: the grip must reach down to this fraction of the object's height.
+        hold_below: the grip must reach down to this fraction of the object's height, unless the
+            object between the pads is a prism (:func:`_flat_topped`): a high grip is unsafe where
+            the pads close on a taper (a bottle's shoulder, an apple above its widest), which
+            slides out between them, not on a box's flat faces, which hang plumb below a grip at
+            their top.
         hold_tolerance_m: slack on that, m.
+        straight_tolerance_m: how far the columns' tops between the pads may spread for a prism, m.
         cell_m: the column model's x-y cell (each cell keeps its highest point), m.
         step_m: the columns' sampling step in z, m.
         min_points: fewer column samples between the pads is nothing between them.
@@ -102,6 +107,7 @@ class GraspParams:
     table_clearance_m: float = 0.008
     hold_below: float = 0.5
     hold_tolerance_m: float = 0.005
+    straight_tolerance_m: float = 0.006
     cell_m: float = 0.004
     step_m: float = 0.004
     min_points: int = 8
@@ -183,6 +189,19 @@ def column_samples(points: FloatArray, floor_z: float, *, cell_m: float = 0.004,
     return out
 
 
+def column_tops(samples: FloatArray) -> FloatArray:
+    """Each column sample's column top (N,), m: the highest z among the samples at its x-y (:func:`column_samples` stacks a column's samples below its top)."""
+    pts = np.asarray(samples, dtype=np.float64).reshape(-1, 3)
+    if len(pts) == 0:
+        return np.zeros(0)
+    _, column = np.unique(np.round(pts[:, :2], 7), axis=0, return_inverse=True)
+    column = column.reshape(-1)
+    top = np.full(int(column.max()) + 1, -np.inf)
+    np.maximum.at(top, column, pts[:, 2])
+    out: FloatArray = top[column]
+    return out
+
+
 def principal_axes(xy: FloatArray) -> tuple[FloatArray, FloatArray, float, float]:
     """The major and minor principal axes (2,) of points ``xy`` (N, 2) and the extents (m) along them (max - min)."""
     pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
@@ -210,10 +229,15 @@ class _Setup:
     hand: HandGeometry
     params: GraspParams
     key_points: FloatArray
+    tops: FloatArray
 
 
-def _evaluate(setup: _Setup, anchor: FloatArray, rotation: FloatArray) -> tuple[FloatArray, float, float, float] | str:
-    """Depth, centring and the checks of one (approach, yaw, position): (grasp centre, depth, width, grip bottom z), or why not."""
+def _evaluate(setup: _Setup, anchor: FloatArray, rotation: FloatArray, square: bool = False) -> tuple[FloatArray, float, float, float] | str:
+    """Depth, centring and the checks of one (approach, yaw, position): (grasp centre, depth, width, grip bottom z), or why not.
+
+    ``square``: a top-down grasp closing along one of the object's principal axes, so the pads lie
+    flat on a prism's faces and may hold it high (:func:`_flat_topped`).
+    """
     hand, params = setup.hand, setup.params
     oh, half_w = hand.open_half_m, hand.pad_width_m / 2.0
     approach = rotation[:, 2]
@@ -258,12 +282,28 @@ def _evaluate(setup: _Setup, anchor: FloatArray, rotation: FloatArray) -> tuple[
     if width + 2.0 * params.width_margin_m > hand.max_opening_m:
         return f"too wide: {width * 1e3:.0f} mm + 2 x {params.width_margin_m * 1e3:.0f} mm margin > the {hand.max_opening_m * 1e3:.0f} mm opening"
     reach = setup.table_z + params.hold_below * setup.height + params.hold_tolerance_m
-    if grip_bottom > reach:
+    if grip_bottom > reach and not (square and _flat_topped(setup.tops[between], params)):
         return (
             f"grips only above {(grip_bottom - setup.table_z) * 1e2:.1f} cm of a {setup.height * 1e2:.1f} cm object "
             f"(must reach {params.hold_below * 100:.0f} % of its height): it would lever out"
         )
     return (p0 + depth * approach, depth, width, grip_bottom)
+
+
+def _flat_topped(tops: FloatArray, params: GraspParams) -> bool:
+    """Whether the columns between the pads end at one height: a prism (a box, a straight cylinder) seen from above.
+
+    ``tops`` (N,): the top z of each sample's column, m. Seen from above, an object is its columns;
+    those of a prism all end at its top, those of a bottle at its cap and down its shoulder (21 to
+    15 cm), those of a lying banana or an apple lower towards their sides. Only a prism has the
+    same width all the way up, so only its pads may hold it high without closing on a taper
+    (10th to 90th percentile, within ``straight_tolerance_m``; edge pixels stray). Only asked of
+    top-down grasps closing along a principal axis: across a prism's corner, or tilted, the pads
+    would hold its edges.
+    """
+    if len(tops) == 0:
+        return False
+    return float(np.percentile(tops, 90) - np.percentile(tops, 10)) <= params.straight_tolerance_m
 
 
 def grasp_candidates(
@@ -293,7 +333,7 @@ def grasp_candidates(
     if len(samples) == 0:
         return CandidateSet((), (f"object {obj.id}: no points above the table",))
     height = max(float(obj.height), float(samples[:, 2].max() - table_z))
-    setup = _Setup(samples, table_z, height, hand, params, hand.key_points())
+    setup = _Setup(samples, table_z, height, hand, params, hand.key_points(), column_tops(samples))
     major, minor, long_extent, short_extent = principal_axes(samples[:, :2])
     centre_xy = 0.5 * (samples[:, :2].min(axis=0) + samples[:, :2].max(axis=0))
     centre_xy = centre_xy + float((samples[:, :2].mean(axis=0) - centre_xy) @ minor) * minor  # on the points' long axis
@@ -331,7 +371,7 @@ def grasp_candidates(
                     kind = "side" if tilt >= 90.0 else f"tilt {tilt:g}"
                 label = f"{kind} yaw {yaw:.0f}{where}"
                 rotation = grasp_frame(u, approach)
-                result = _evaluate(setup, anchor, rotation)
+                result = _evaluate(setup, anchor, rotation, square=tilt == 0.0 and k in (0, steps / 2))
                 if isinstance(result, str):
                     rejected.append(f"{label}: {result}")
                     continue

@@ -567,7 +567,7 @@ def plan_place(
     above[2, 3] += params.lower_m
     ik = solve_ik(model, arm, above, q0, chain=chain, seed=params.seed)
     if ik.q is None:
-        return PlanFailure(f"{tag}: the pose {params.lower_m * 100:.0f} cm above the spot is out of reach")
+        return PlanFailure(f"{tag}: the pose {params.lower_m * 100:.0f} cm above the spot is out of reach", out_of_reach=True)
     down = cartesian_path(model, arm, ik.q, linear_tool_path(above, -UP, params.lower_m, params.step_m)[1:], chain=chain)
     if down.path is None:
         return PlanFailure(f"{tag}: lowering: {down.reason}")

@@ -7,7 +7,12 @@ the node plans putting the held obstacle down at each in turn
 plans. So the spot is the policy's best cell *among those the arm can reach and place on without
 collision* — paper B's "within the operation space of the robotic arm" — and the planner is asked
 only about the cells it needs. Cells beyond the arm's reach (:data:`REACH_M` from its base) are
-left out before any planning, as a cheap first veto.
+left out before any planning, as a cheap first veto; a place the inverse kinematics cannot reach
+narrows that reach for the rest of the search
+(:class:`~clutterbt.skills.clear_then_grasp.relocation.placement.ReachBounds`), so a tall obstacle,
+held at its top and placed with the hand that high, is not tried at `max_tries` cells around an
+unreachable minimum (12 such cells were what a 27 cm box got before) but at the best ones the arm
+can reach.
 """
 
 from __future__ import annotations
@@ -65,7 +70,7 @@ class PlanRelocation(_GraspPlanner):
     def update(self) -> Status:
         from clutterbt.skills.clear_then_grasp.grasp.motions import plan_place  # noqa: PLC0415 - planning loads pybullet/ompl when used
         from clutterbt.skills.clear_then_grasp.relocation.apf import PlacementGrid  # noqa: PLC0415
-        from clutterbt.skills.clear_then_grasp.relocation.placement import ranked_spots, relocate  # noqa: PLC0415
+        from clutterbt.skills.clear_then_grasp.relocation.placement import ReachBounds, ranked_spots, relocate  # noqa: PLC0415
 
         arm = str(self.get_input("arm"))
         if problem := self.check_arm(arm):
@@ -87,15 +92,24 @@ class PlanRelocation(_GraspPlanner):
 
         grid = PlacementGrid.over_table(self.backend.workspace.table)
         relocation = relocate(policy, grid, held, estimate.objects, target=estimate.target, valid=reachable, seed=seed)  # type: ignore[arg-type]
-        spots = ranked_spots(relocation, int(self.get_input("max_tries")), seed=seed)
+        max_tries = int(self.get_input("max_tries"))
+        spots = ranked_spots(relocation, int(relocation.free.sum()), seed=seed)
         if not spots:
             return self.fail(f"no placement spot: no free cell on the table within the arm's reach for object {held.id}")
         scene = self.planning_scene()
         tried: list[str] = []
+        bounds = ReachBounds.annulus(*REACH_M)
         for spot in spots:
+            radius = float(np.linalg.norm(spot.xy - base))
+            if not bounds.admits(radius):
+                continue
+            if len(tried) >= max_tries:
+                break
             plan = plan_place(scene, estimate, grasp, spot.xy, self.arm_q(arm), arm=arm, hand_open=self.hand_open(), params=self.params())
             if isinstance(plan, PlanFailure):
                 tried.append(plan.reason)
+                if plan.out_of_reach:
+                    bounds = bounds.narrowed(radius)
                 continue
             self.set_output("carry", plan.carry.trajectory)
             self.set_output("lower", plan.lower.trajectory)
@@ -107,7 +121,9 @@ class PlanRelocation(_GraspPlanner):
             )
             return Status.SUCCESS
         self.emit("plan_failed", reason="no placement spot", attempts=tried)
-        return self.fail(f"no placement spot: none of the {len(spots)} best free cells by {policy} can be reached and placed on ({tried[0]})")
+        if not tried:
+            return self.fail(f"no placement spot: no free cell by {policy} within the arm's reach for object {held.id}")
+        return self.fail(f"no placement spot: none of the {len(tried)} best free cells by {policy} can be reached and placed on ({tried[0]})")
 
     def _report(self, relocation: Relocation, xy: np.ndarray, skipped: int) -> None:
         """A ``relocation_plan`` event (and, when the run keeps pictures, the field's map) for the run report."""

@@ -44,6 +44,7 @@ __all__ = [
     "POLICIES",
     "PlacementParams",
     "Policy",
+    "ReachBounds",
     "Relocation",
     "Spot",
     "Validity",
@@ -255,6 +256,40 @@ def ranked_spots(relocation: Relocation, limit: int, seed: int = 0) -> list[Spot
     else:
         order = np.random.default_rng(seed).permutation(candidates)
     return [_spot(field, int(index)) for index in order[:limit]]
+
+
+@dataclass(frozen=True)
+class ReachBounds:
+    """The distances from the robot's base, m, at which placing the held object is still worth planning.
+
+    The arm's reach is an annulus about its base whose outer edge comes in as the hand must be
+    higher (a tall obstacle is held at its top, and placed with the hand that high plus the
+    lowering), so a place the inverse kinematics cannot reach rules out every cell at least as
+    far out, and one nearer than the annulus's middle every cell at least as near
+    (:meth:`narrowed`), and ``step_m`` more: the policy's next cells lie around the same minimum,
+    and without the step a search at the reach's edge would give up a few millimetres at a time.
+    The policy's order among the cells left is unchanged: the spot is its best cell the arm can reach.
+    """
+
+    inner_m: float
+    outer_m: float
+    middle_m: float
+    step_m: float = 0.02
+
+    @classmethod
+    def annulus(cls, inner_m: float, outer_m: float, step_m: float = 0.02) -> ReachBounds:
+        """Bounds from the arm's nominal reach; each out-of-reach place narrows them by ``step_m`` beyond it."""
+        return cls(inner_m, outer_m, 0.5 * (inner_m + outer_m), step_m)
+
+    def admits(self, radius_m: float) -> bool:
+        """Whether a cell ``radius_m`` from the base may still be reachable."""
+        return self.inner_m < radius_m < self.outer_m
+
+    def narrowed(self, radius_m: float) -> ReachBounds:
+        """The bounds after a place ``radius_m`` from the base was out of reach: that side of the annulus ends ``step_m`` short of it."""
+        if radius_m >= self.middle_m:
+            return dataclasses.replace(self, outer_m=min(self.outer_m, radius_m - self.step_m))
+        return dataclasses.replace(self, inner_m=max(self.inner_m, radius_m + self.step_m))
 
 
 def relocate(

@@ -65,8 +65,11 @@ class ToolCommand:
 class PlanFailure:
     """No plan: ``reason`` is one line naming what failed and where (``suction: no collision-free approach ...``).
 
-    ``attempts`` lists the candidates tried and why each failed, for the run log.
+    ``attempts`` lists the candidates tried and why each failed, for the run log. ``out_of_reach``:
+    the failure was the arm's reach (no IK for a pose), not a collision or a path, so a caller
+    searching over places may skip those farther out (paper B's placement does).
     """
 
     reason: str
     attempts: tuple[str, ...] = field(default_factory=tuple)
+    out_of_reach: bool = False

@@ -503,13 +503,15 @@ class PlanningScene:
             for index in indices:
                 moving |= subtree(index)
             tool = link_index[group.tool_frame]
-            # The links rigidly carrying the tool, out from the last joint's child: the held box may touch them.
+            # The links rigidly carrying the tool, from the tool frame back to the last joint's child
+            # (the wrist link the hand is built on) included: the held box may touch them. Their pose
+            # relative to the box never changes, so a contact with one is the box's over-approximation
+            # (a box about a tilted grasp reaches into the palm), never a collision a motion could cause.
             rigid = {tool}
             link = tool
             while link != indices[-1] and tree.parent_joint[self._link_names[link]].type == "fixed":
                 link = int(p.getJointInfo(self.robot, link, physicsClientId=self.client)[16])
-                if link != indices[-1]:
-                    rigid.add(link)
+                rigid.add(link)
             limits = [self.model.joint_limits[j] for j in group.joints]
             self._arms[name] = _ArmInfo(
                 indices, frozenset(moving), tool, frozenset(rigid), np.array([lim.lower for lim in limits]), np.array([lim.upper for lim in limits])

@@ -135,8 +135,19 @@ def test_an_elongated_object_is_grasped_across_its_narrow_axis_first_and_at_offs
     assert any("too wide" in r or "wider than the open hand" in r for r in found.rejected)  # along its length it does not fit
 
 
-def test_a_tall_column_is_not_grasped_top_down_but_tilted_or_from_the_side_from_the_robot() -> None:
-    bottle = table_object(cylinder_top((0.45, 0.1), 0.0325, 0.21))
+def bottle_top(centre: tuple[float, float], spacing: float = 0.003) -> np.ndarray:
+    """What the overhead camera sees of the table world's bottle: the 31 mm cap at 21 cm, the shoulder sloping to the 65 mm body at 15 cm."""
+    cap = cylinder_top(centre, 0.0155, 0.21, spacing)
+    rings = []
+    for radius, height in zip(np.linspace(0.017, 0.0325, 6), np.linspace(0.185, 0.15, 6), strict=True):
+        angles = np.linspace(0, 2 * math.pi, int(2 * math.pi * radius / spacing), endpoint=False)
+        rings.append(np.column_stack([centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles), np.full(angles.size, height)]))
+    return np.vstack([cap, *rings])
+
+
+def test_a_bottle_is_not_grasped_top_down_but_tilted_or_from_the_side_from_the_robot() -> None:
+    """Top-down, the pads would close on its neck and shoulder (8 cm of 21): it would slide out."""
+    bottle = table_object(bottle_top((0.45, 0.1)))
     found = grasp_candidates(bottle, 0.0, ROBOT)
     assert found.candidates
     assert all(c.tilt_deg >= 30.0 for c in found.candidates)
@@ -149,6 +160,23 @@ def test_a_tall_column_is_not_grasped_top_down_but_tilted_or_from_the_side_from_
     side = [c for c in found.candidates if c.label.startswith("side")]
     assert side
     assert side[0].centre[2] >= DEFAULT_HAND.wrist_radius_m + 0.008 - 1e-9
+
+
+def test_a_tall_straight_box_is_grasped_top_down_high_on_its_flat_sides() -> None:
+    """A 27 cm box held by its top 6 cm hangs plumb below the pads: no taper for them to slide off."""
+    box = table_object(box_top((0.45, 0.1), (0.06, 0.08), 0.27))
+    found = grasp_candidates(box, 0.0, ROBOT)
+    top_down = [c for c in found.candidates if c.tilt_deg == 0.0]
+    assert top_down
+    assert top_down[0].width_m == pytest.approx(0.06, abs=0.004)
+    assert top_down[0].grip_bottom_z > 0.5 * 0.27 + 0.005, "held above half its height"
+
+
+def test_a_straight_cylinder_is_held_high_but_a_taper_is_not() -> None:
+    column = grasp_candidates(table_object(cylinder_top((0.45, 0.1), 0.0325, 0.21)), 0.0, ROBOT)
+    bottle = grasp_candidates(table_object(bottle_top((0.45, 0.1))), 0.0, ROBOT)
+    assert any(c.tilt_deg == 0.0 for c in column.candidates)
+    assert not any(c.tilt_deg == 0.0 for c in bottle.candidates)
 
 
 def test_an_object_wider_than_the_open_hand_has_no_candidate_and_says_why() -> None:

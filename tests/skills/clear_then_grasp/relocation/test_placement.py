@@ -7,6 +7,7 @@ import pytest
 from clutterbt.skills.clear_then_grasp.relocation.apf import PlacementGrid
 from clutterbt.skills.clear_then_grasp.relocation.placement import (
     POLICIES,
+    ReachBounds,
     distance_to_polygon,
     footprint_radius,
     free_cells,
@@ -117,3 +118,19 @@ def test_ranked_spots_begin_with_the_policys_choice_and_list_free_cells_only(pol
         distances = [s.distance_m for s in ranked]
         assert distances == sorted(distances)
     assert ranked_spots(relocation, 0) == []
+
+
+def test_reach_bounds_admit_the_arm_s_annulus_and_shrink_from_the_side_a_place_was_out_of_reach() -> None:
+    bounds = ReachBounds.annulus(0.25, 0.66)
+    assert bounds.admits(0.4)
+    assert not bounds.admits(0.7)
+    assert not bounds.admits(0.2)
+    far = bounds.narrowed(0.65)
+    assert far.outer_m == pytest.approx(0.63), "out of reach at 65 cm: nothing from 63 cm out"
+    assert far.inner_m == 0.25
+    assert not far.admits(0.64)
+    near = far.narrowed(0.3)
+    assert near.inner_m == pytest.approx(0.32), "too near at 30 cm: nothing within 32 cm"
+    assert near.outer_m == pytest.approx(0.63)
+    assert near.admits(0.4)
+    assert far.narrowed(0.70).outer_m == pytest.approx(0.63), "a failure farther out never widens them"
