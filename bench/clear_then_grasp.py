@@ -382,6 +382,19 @@ def run_episode(task: EpisodeTask) -> EpisodeRecord:
 # -- figures (pure) -------------------------------------------------------------------------
 
 
+def failure_kind(reason: str) -> str:
+    """A failed episode's reason without the node's path and the run's particulars, so like failures count together.
+
+    ``FAILURE: /A/B/PerceiveTable: target not detected: no bottle ... (detected: cup 0.88, ...)``
+    -> ``target not detected: no bottle ...``: what was seen, the objects' ids and the first failure's
+    details stay in the episode's record.
+    """
+    text = reason.split(":", 2)[-1].strip() if reason.startswith("FAILURE: /") else reason.removeprefix("FAILURE:").strip()
+    for detail in (" (detected:", " (FindInterfering", " (see the first"):
+        text = text.split(detail)[0]
+    return text[:120]
+
+
 def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     """One policy's figures (JSON ``policies.<name>``, docs/benchmarks.md)."""
     n = len(records)
@@ -399,7 +412,7 @@ def aggregate(records: Sequence[EpisodeRecord]) -> dict[str, Any]:
     failures: dict[str, int] = {}
     for r in records:
         if not r.completed:
-            key = r.reason.split(":", 2)[-1].strip()[:90]
+            key = failure_kind(r.reason)
             failures[key] = failures.get(key, 0) + 1
     return {
         "episodes_run": n,

@@ -14,6 +14,7 @@ from clutterbt.bench.clear_then_grasp import (
     EpisodeRecord,
     EpisodeTask,
     aggregate,
+    failure_kind,
     run_episode,
     scene_spec,
 )
@@ -79,6 +80,17 @@ def test_a_policy_s_figures_count_completions_over_all_and_over_the_solvable_sce
     assert sum(figures["stages"].values()) == pytest.approx(1.0, abs=1e-3)
     assert figures["failures"] == {"gave up: blocked": 1, "target not detected: no cup on the table": 1}
     assert [e["seed"] for e in figures["episodes"]] == [0, 1, 2, 3]
+
+
+def test_failures_count_together_without_the_node_path_and_the_run_s_particulars() -> None:
+    seen = "FAILURE: /ClearThenGrasp/UntilClear/Cycle/PerceiveInTime/PerceiveTable: target not detected: no bottle on the table (detected: cup 0.88)"
+    assert failure_kind(seen) == "target not detected: no bottle on the table"
+    blocked = "FAILURE: gave up: the grasp is blocked by obstacles that cannot be picked up (FindInterfering names them)"
+    assert failure_kind(blocked) == "gave up: the grasp is blocked by obstacles that cannot be picked up"
+    assert failure_kind("FAILURE: could not hold the banana: 2 grasp attempts failed (see the first failure in the log)") == (
+        "could not hold the banana: 2 grasp attempts failed"
+    )
+    assert failure_kind("SUCCESS: holding the cup after 0 relocations") == "SUCCESS: holding the cup after 0 relocations", "a wrong object held"
 
 
 def test_an_episode_runs_the_tree_on_the_detector_and_ends_with_the_target_lifted_and_held() -> None:
