@@ -1,8 +1,8 @@
 # Paper B, Sec. III, as a subtree: grasp one interfering obstacle, lift it, carry it to the spot its
 # placement policy chooses (the potential field's minimum by default, among the cells the arm can
 # reach and place on), put it down and let go, bring the arm home. FAILURE when it cannot be
-# grasped, the grasp slips or closes on nothing, or no spot plans: the gripper is opened and the
-# arm brought home first, so the includer can perceive again.
+# grasped, the grasp slips or closes on nothing, or no spot plans (then it is put back where it
+# stood first): the gripper is opened and the arm brought home, so the includer can perceive again.
 tree: relocate_one
 description: Grasp an obstacle, carry it to its placement policy's spot, let go, go home.
 params:
@@ -46,11 +46,33 @@ root:
                             - Failure: {name: Empty, message: "the fingers closed on nothing"}
                 - ExecuteTrajectory: {name: Lift, arm: arm, trajectory: "{lift}"}
                 - CheckGrasp: {name: Holding, expected_width: "{width}"}
-                - PlanRelocation: {arm: arm, estimate: "{estimate}", grasp: "{grasp}", policy: "{placement}", carry: "{carry}", lower: "{lower}", retreat: "{retreat}", spot: "{spot}"}
-                - ExecuteTrajectory: {name: Carry, arm: arm, trajectory: "{carry}"}
-                - ExecuteTrajectory: {name: Lower, arm: arm, trajectory: "{lower}"}
-                - OpenGripper: {name: Release}
-                - ExecuteTrajectory: {name: Retreat, arm: arm, trajectory: "{retreat}"}
+                # Where no spot plans, the obstacle goes back down the way it came up (the lift undone),
+                # is let go where it stood and the hand withdraws the way it came in: nothing is
+                # dropped on the table from the lift's height. A failure after the carry began leaves
+                # the arm off the lift's end, so PutBack fails at once and Recover lets go there.
+                - selector:
+                    name: PlaceOrPutBack
+                    memory: true
+                    children:
+                      - sequence:
+                          name: Place
+                          memory: true
+                          children:
+                            - PlanRelocation: {arm: arm, estimate: "{estimate}", grasp: "{grasp}", policy: "{placement}", carry: "{carry}", lower: "{lower}", retreat: "{retreat}", spot: "{spot}"}
+                            - ExecuteTrajectory: {name: Carry, arm: arm, trajectory: "{carry}"}
+                            - ExecuteTrajectory: {name: Lower, arm: arm, trajectory: "{lower}"}
+                            - OpenGripper: {name: Release}
+                            - ExecuteTrajectory: {name: Retreat, arm: arm, trajectory: "{retreat}"}
+                      - sequence:
+                          name: PutBack
+                          memory: true
+                          children:
+                            - PlanRetrace: {name: PlanPutBack, arm: arm, trajectory: "{lift}", back: "{down}"}
+                            - ExecuteTrajectory: {name: PutBackDown, arm: arm, trajectory: "{down}"}
+                            - OpenGripper: {name: LetGoWhereItStood}
+                            - PlanRetrace: {name: PlanWithdraw, arm: arm, trajectory: "{approach}", back: "{withdraw}"}
+                            - ExecuteTrajectory: {name: Withdraw, arm: arm, trajectory: "{withdraw}"}
+                            - Failure: {name: PutBackDone, message: "no placement spot: the obstacle is put back where it stood"}
                 - PlanHome: {name: PlanHome, arm: arm, trajectory: "{home}"}
                 - ExecuteTrajectory: {name: GoHome, arm: arm, trajectory: "{home}"}
       - sequence:

@@ -1,7 +1,8 @@
-"""Node types that move an arm, whatever the task: ``ExecuteTrajectory`` and ``PlanHome``.
+"""Node types that move an arm, whatever the task: ``ExecuteTrajectory``, ``PlanHome`` and ``PlanRetrace``.
 
 ``ExecuteTrajectory`` runs a timed joint trajectory without blocking (an :class:`~.base.ActionNode`);
-``PlanHome`` plans a collision-free way back to the arm's home pose in the run's planning scene.
+``PlanHome`` plans a collision-free way back to the arm's home pose in the run's planning scene;
+``PlanRetrace`` gives the way back along a trajectory the arm has just run (a lift undone).
 """
 
 from __future__ import annotations
@@ -9,11 +10,14 @@ from __future__ import annotations
 import numpy as np
 from clutterbt.backends.protocols import ActionHandle
 from clutterbt.backends.types import ActionStatus, JointTrajectory
-from clutterbt.skills.core.nodes.base import ActionNode, PlannerNode
+from clutterbt.skills.core.nodes.base import ActionNode, PlannerNode, RobotNode
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
-__all__ = ["ExecuteTrajectory", "PlanHome"]
+__all__ = ["RETRACE_TOLERANCE_RAD", "ExecuteTrajectory", "PlanHome", "PlanRetrace"]
+
+RETRACE_TOLERANCE_RAD = 0.01
+"""How far (rad, any joint) the arm may be from a trajectory's end for ``PlanRetrace`` to take it back along it."""
 
 
 class PlanHome(PlannerNode):
@@ -49,6 +53,42 @@ class PlanHome(PlannerNode):
         if plan.path is None:
             return self.fail(f"no way home for arm {arm}: {plan.reason}")
         self.set_output("trajectory", time_path(plan.path, joints, model.joint_limits))
+        return Status.SUCCESS
+
+
+class PlanRetrace(RobotNode):
+    """Plans the way back along `trajectory`, which `arm` has just run: its end to its start, in the same time.
+
+    The path is the one already checked for collisions and timed within the limits
+    (:func:`~clutterbt.skills.core.planning.timing.reverse_trajectory`), so nothing is planned: it
+    undoes a lift to put an object back down where it stood, or an approach to withdraw. FAILURE when
+    the arm is not at the trajectory's end (within :data:`RETRACE_TOLERANCE_RAD` on every joint) or
+    the trajectory is not the arm's.
+    """
+
+    INPUT_PORTS = {
+        "arm": PortInformation(str, description="the arm that ran the trajectory"),
+        "trajectory": PortInformation(JointTrajectory, description="what the arm has just run"),
+    }
+    OUTPUT_PORTS = {"back": PortInformation(JointTrajectory, description="the trajectory's end -> its start, reversed in time")}
+
+    def update(self) -> Status:
+        from clutterbt.skills.core.planning.timing import reverse_trajectory  # noqa: PLC0415 - loaded when used
+
+        arm = str(self.get_input("arm"))
+        if problem := self.check_arm(arm):
+            return self.fail(problem)
+        trajectory: JointTrajectory = self.get_input("trajectory")
+        joints = self.backend.description.arms[arm].joints
+        if tuple(trajectory.joint_names) != tuple(joints):
+            return self.fail(f"the trajectory moves {', '.join(trajectory.joint_names)}, not arm {arm}'s {', '.join(joints)}")
+        off = np.abs(self.arm_q(arm) - trajectory.positions[-1])
+        if float(off.max()) > RETRACE_TOLERANCE_RAD:
+            worst = int(np.argmax(off))
+            return self.fail(
+                f"arm {arm} is not where the trajectory ended: {joints[worst]} is {off[worst]:.3f} rad off (at most {RETRACE_TOLERANCE_RAD})"
+            )
+        self.set_output("back", reverse_trajectory(trajectory))
         return Status.SUCCESS
 
 

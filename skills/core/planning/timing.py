@@ -37,7 +37,7 @@ from clutterbt.backends.types import JointTrajectory
 from clutterbt.skills.core.planning.commands import ArmMotion
 from numpy.typing import NDArray
 
-__all__ = ["DUPLICATE_TOLERANCE", "MIN_PHASE_S", "benchmark_timing", "time_path", "timed_motion"]
+__all__ = ["DUPLICATE_TOLERANCE", "MIN_PHASE_S", "benchmark_timing", "reverse_trajectory", "time_path", "timed_motion"]
 
 FloatArray = NDArray[np.float64]
 
@@ -203,3 +203,20 @@ def timed_motion(model: RobotModel, arm: str, path: NDArray[np.float64], label: 
     rows = np.asarray(path, dtype=np.float64)
     trajectory = time_path(rows, model.arms[arm].joints, model.joint_limits, velocity_scale=scale, acceleration_scale=scale)
     return ArmMotion(arm=arm, trajectory=trajectory, path=rows, label=label)
+
+
+def reverse_trajectory(trajectory: JointTrajectory) -> JointTrajectory:
+    """The same motion played backwards: from ``trajectory``'s end to its start, in the same time.
+
+    Under t -> T - t positions are read in reverse, velocities change sign and accelerations keep
+    theirs (the second derivative of q(T - t)), so every joint stays within the limits the
+    original was timed for, and the path is the one already checked for collisions.
+    """
+    total = float(trajectory.times[-1])
+    return JointTrajectory(
+        joint_names=trajectory.joint_names,
+        times=(total - trajectory.times[::-1]).copy(),
+        positions=trajectory.positions[::-1].copy(),
+        velocities=-trajectory.velocities[::-1],
+        accelerations=trajectory.accelerations[::-1].copy(),
+    )

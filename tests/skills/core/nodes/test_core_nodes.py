@@ -122,6 +122,24 @@ def test_plan_home_returns_an_arm_to_its_home_pose(hiro: Any) -> None:
     assert len(at_home.outputs["trajectory"].times) == 1  # already there: nothing to move
 
 
+def test_plan_retrace_takes_an_arm_back_the_way_it_came_and_only_from_where_it_ended(hiro: Any) -> None:
+    start = hiro.arms["left"].state().positions.copy()
+    out = _reach_out(hiro)
+    early = tick_node("PlanRetrace", {"arm": "left", "trajectory": out}, backend=hiro)
+    assert early.status is Status.FAILURE
+    assert "is not where the trajectory ended" in early.feedback
+    assert tick_node("ExecuteTrajectory", {"arm": "left", "trajectory": out}, backend=hiro).status is Status.SUCCESS
+    retrace = tick_node("PlanRetrace", {"arm": "left", "trajectory": out}, backend=hiro)
+    assert retrace.status is Status.SUCCESS, retrace.feedback
+    back = retrace.outputs["back"]
+    assert back.times[-1] == pytest.approx(out.times[-1])
+    assert tick_node("ExecuteTrajectory", {"arm": "left", "trajectory": back}, backend=hiro).status is Status.SUCCESS
+    np.testing.assert_allclose(hiro.arms["left"].state().positions, start, atol=2e-3)
+    wrong_arm = tick_node("PlanRetrace", {"arm": "right", "trajectory": out}, backend=hiro)
+    assert wrong_arm.status is Status.FAILURE
+    assert "not arm right's" in wrong_arm.feedback
+
+
 class _Planner(PlannerNode):
     INPUT_PORTS: dict[str, Any] = {}
     OUTPUT_PORTS: dict[str, Any] = {}

@@ -8,7 +8,7 @@ from clutterbt.backends.driver.sampling import sample_dense
 from clutterbt.backends.driver.validation import TrajectoryRejection, check_trajectory
 from clutterbt.backends.robot_model import JointLimits, hiro_model
 from clutterbt.backends.types import JointTrajectory
-from clutterbt.skills.core.planning.timing import benchmark_timing, time_path
+from clutterbt.skills.core.planning.timing import benchmark_timing, reverse_trajectory, time_path
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
@@ -202,3 +202,21 @@ def test_a_joint_without_limits_is_a_value_error_naming_it() -> None:
 
 def test_the_benchmark_reports_a_median_in_milliseconds() -> None:
     assert benchmark_timing(runs=3) > 0.0
+
+
+def test_a_reversed_trajectory_runs_the_same_path_backwards_in_the_same_time_within_the_limits() -> None:
+    path = random_path(3, 4)
+    forward = time_path(path, NAMES, LIMITS)
+    back = reverse_trajectory(forward)
+    assert back.times[0] == 0.0
+    assert back.times[-1] == pytest.approx(forward.times[-1])
+    np.testing.assert_array_equal(back.positions[0], forward.positions[-1])
+    np.testing.assert_array_equal(back.positions[-1], forward.positions[0])
+    for t in np.linspace(0.0, float(forward.times[-1]), 17):
+        q_back, v_back = back.sample(float(t))[:2]
+        q_fwd, v_fwd = forward.sample(float(forward.times[-1] - t))[:2]
+        np.testing.assert_allclose(q_back, q_fwd, atol=1e-9)
+        np.testing.assert_allclose(v_back, -v_fwd, atol=1e-9)
+    assert_within_limits(back)
+    plan = check_trajectory(back, NAMES, LIMITS, path[-1], 1 / 240)
+    assert not isinstance(plan, TrajectoryRejection), plan.message
