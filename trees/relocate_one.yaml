@@ -25,7 +25,7 @@ root:
               name: Relocate
               memory: true
               children:
-                - PlanGrasp: {arm: arm, estimate: "{estimate}", object: "{obstacle}", approach: "{approach}", inward: "{inward}", lift: "{lift}", width: "{width}", grasp: "{grasp}"}
+                - PlanGrasp: {arm: arm, estimate: "{estimate}", object: "{obstacle}", approach: "{approach}", lift: "{lift}", width: "{width}", grasp: "{grasp}"}
                 - OpenGripper: {name: OpenFirst}
                 - ExecuteTrajectory: {name: Approach, arm: arm, trajectory: "{approach}"}
                 - selector:
@@ -47,7 +47,7 @@ root:
                 - ExecuteTrajectory: {name: Lift, arm: arm, trajectory: "{lift}"}
                 - CheckGrasp: {name: Holding, expected_width: "{width}"}
                 # Where no spot plans, the obstacle goes back down the way it came up (the lift undone),
-                # is let go where it stood and the hand withdraws straight out to the pre-grasp: nothing is
+                # is let go where it stood and the hand withdraws the way it came in: nothing is
                 # dropped on the table from the lift's height. A failure after the carry began leaves
                 # the arm off the lift's end, so PutBack fails at once and Recover lets go there.
                 - selector:
@@ -70,7 +70,7 @@ root:
                             - PlanRetrace: {name: PlanPutBack, arm: arm, trajectory: "{lift}", back: "{down}"}
                             - ExecuteTrajectory: {name: PutBackDown, arm: arm, trajectory: "{down}"}
                             - OpenGripper: {name: LetGoWhereItStood}
-                            - PlanRetrace: {name: PlanWithdraw, arm: arm, trajectory: "{inward}", back: "{withdraw}"}
+                            - PlanRetrace: {name: PlanWithdraw, arm: arm, trajectory: "{approach}", back: "{withdraw}"}
                             - ExecuteTrajectory: {name: Withdraw, arm: arm, trajectory: "{withdraw}"}
                             - Failure: {name: PutBackDone, message: "no placement spot: the obstacle is put back where it stood"}
                 - PlanHome: {name: PlanHome, arm: arm, trajectory: "{home}"}

@@ -82,9 +82,6 @@ class PlanGrasp(_GraspPlanner):
     }
     OUTPUT_PORTS = {
         "approach": PortInformation(JointTrajectory, description="current joints -> pre-grasp -> straight in to the grasp (the gripper open)"),
-        "inward": PortInformation(
-            JointTrajectory, required=False, description="the approach's last part alone: pre-grasp -> straight in (PlanRetrace withdraws along it)"
-        ),
         "lift": PortInformation(JointTrajectory, description="straight up 10 cm after the close"),
         "width": PortInformation(float, description="the object's width across the fingers: where they should stall, m"),
         "grasp": PortInformation(object, description="the GraspPlan (for PlanPlace and the log)"),
@@ -105,7 +102,6 @@ class PlanGrasp(_GraspPlanner):
         if isinstance(plan, PlanFailure):
             return self.failed_plan(plan)
         self.set_output("approach", plan.reach)
-        self.set_output("inward", plan.approach.trajectory)
         self.set_output("lift", plan.lift.trajectory)
         self.set_output("width", plan.width_m)
         self.set_output("grasp", plan)
