@@ -48,8 +48,11 @@ root:
                 - CheckGrasp: {name: Holding, expected_width: "{width}"}
                 # Where no spot plans, the obstacle goes back down the way it came up (the lift undone),
                 # is let go where it stood and the hand withdraws the way it came in: nothing is
-                # dropped on the table from the lift's height. A failure after the carry began leaves
-                # the arm off the lift's end, so PutBack fails at once and Recover lets go there.
+                # dropped on the table from the lift's height. The whole approach is retraced, not just
+                # its straight part: it was planned around these obstacles, which PlanHome does not see
+                # (measured: a straight withdrawal, then home, hit a tall box on the way; seed 2082).
+                # A failure after the carry began leaves the arm off the lift's end, so PutBack fails
+                # at once and Recover lets go there.
                 - selector:
                     name: PlaceOrPutBack
                     memory: true
