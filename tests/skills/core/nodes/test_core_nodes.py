@@ -122,7 +122,18 @@ def test_plan_home_returns_an_arm_to_its_home_pose(hiro: Any) -> None:
     assert len(at_home.outputs["trajectory"].times) == 1  # already there: nothing to move
 
 
-def test_plan_retrace_takes_an_arm_back_the_way_it_came_and_only_from_where_it_ended(hiro: Any) -> None:
+@pytest.fixture
+def own_hiro() -> Iterator[Any]:
+    """A HIRO of its own: the module's shared one keeps its clock, and CheckSeal's tick counts depend on where it stands."""
+    from clutterbt.backends.sim.factory import create
+
+    backend: Any = create({"world": "bin", "seed": 3, "n_blocks": 6})
+    yield backend
+    backend.close()
+
+
+def test_plan_retrace_takes_an_arm_back_the_way_it_came_and_only_from_where_it_ended(own_hiro: Any) -> None:
+    hiro = own_hiro
     start = hiro.arms["left"].state().positions.copy()
     out = _reach_out(hiro)
     early = tick_node("PlanRetrace", {"arm": "left", "trajectory": out}, backend=hiro)
