@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, overload
 
 __all__ = ["boolean", "check_known", "choice", "integer", "number", "text"]
 
@@ -28,8 +28,12 @@ def _given(options: Mapping[str, Any], name: str) -> bool:
     return name in options and options[name] is not None
 
 
-def choice(options: Mapping[str, Any], name: str, accepted: Sequence[str], default: str) -> str:
-    """One of ``accepted`` (case-insensitive), or ``default`` when unset."""
+@overload
+def choice(options: Mapping[str, Any], name: str, accepted: Sequence[str], default: str) -> str: ...
+@overload
+def choice(options: Mapping[str, Any], name: str, accepted: Sequence[str], default: None) -> str | None: ...
+def choice(options: Mapping[str, Any], name: str, accepted: Sequence[str], default: str | None) -> str | None:
+    """One of ``accepted`` (case-insensitive), or ``default`` when unset (None: no default, the caller decides)."""
     if not _given(options, name):
         return default
     value = options[name]

@@ -36,6 +36,7 @@ import math
 from collections.abc import Mapping
 from typing import Any, cast
 
+from ..driver.options import boolean, choice, number
 from .backend import PHYSICS_HZ, SOLVER_ITERATIONS, RendererChoice, SimBackend, SimOptions, World
 from .profiles import expand_profile
 
@@ -68,9 +69,6 @@ TARGETS: tuple[str, ...] = ("apple", "banana", "cup", "bottle")
 CAMERA_OFFSET_LIMITS = (100.0, 10.0)
 """The largest ``camera_offset`` accepted: 100 mm per axis, 10 degrees per rotation-vector component."""
 
-_TRUE = ("true", "yes", "on", "1")
-_FALSE = ("false", "no", "off", "0")
-
 
 def create(options: Mapping[str, Any]) -> SimBackend:
     """Launch the simulation described by ``options`` (see the module docstring).
@@ -89,20 +87,20 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     if unknown:
         raise ValueError(f"unknown option{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} (accepted: {', '.join(OPTIONS)})")
     profile, options = expand_profile(options)
-    world = _choice(options, "world", ("bin", "table"), "bin")
+    world = choice(options, "world", ("bin", "table"), "bin")
     seed = _integer(options, "seed", 0, None, None)
-    gui = _boolean(options, "gui", False)
-    renderer = _choice(options, "renderer", ("egl", "tiny"), "egl")
+    gui = boolean(options, "gui", False)
+    renderer = choice(options, "renderer", ("egl", "tiny"), "egl")
     n_blocks = _integer(options, "n_blocks", None, 1, 60)
-    target = _choice(options, "target", TARGETS, None)
+    target = choice(options, "target", TARGETS, None)
     obstacles = _integer(options, "obstacles", None, 0, 20)
     interfering = _integer(options, "interfering", None, 0, 20)
-    physics_hz = _number(options, "physics_hz", PHYSICS_HZ, 60.0, 2000.0)
+    physics_hz = number(options, "physics_hz", PHYSICS_HZ, 60.0, 2000.0)
     solver_iterations = _integer(options, "solver_iterations", SOLVER_ITERATIONS, 5, 200)
-    early_sleep = _boolean(options, "early_sleep", True)
-    freeze_far = _boolean(options, "freeze_far", False)
-    coast = _boolean(options, "coast", True)
-    calibration_target = _boolean(options, "calibration_target", False)
+    early_sleep = boolean(options, "early_sleep", True)
+    freeze_far = boolean(options, "freeze_far", False)
+    coast = boolean(options, "coast", True)
+    calibration_target = boolean(options, "calibration_target", False)
     camera_offset = _offset(options, "camera_offset")
     calibration = _path(options, "calibration")
     for name, value, own in (
@@ -142,16 +140,6 @@ def parse_options(options: Mapping[str, Any]) -> SimOptions:
     )
 
 
-def _choice(options: Mapping[str, Any], name: str, accepted: tuple[str, ...], default: str | None) -> str | None:
-    if name not in options or options[name] is None:
-        return default
-    value = options[name]
-    text = value.strip().lower() if isinstance(value, str) else value
-    if text not in accepted:
-        raise ValueError(f"option {name} must be one of {', '.join(accepted)}, got {value!r}")
-    return cast(str, text)
-
-
 def _integer(options: Mapping[str, Any], name: str, default: int | None, low: int | None, high: int | None) -> int | None:
     if name not in options or options[name] is None:
         return default
@@ -170,36 +158,6 @@ def _integer(options: Mapping[str, Any], name: str, default: int | None, low: in
     if number is None or (low is not None and number < low) or (high is not None and number > high):
         raise ValueError(f"option {name} must be an integer{bounds}, got {value!r}")
     return number
-
-
-def _number(options: Mapping[str, Any], name: str, default: float, low: float, high: float) -> float:
-    if name not in options or options[name] is None:
-        return default
-    value = options[name]
-    number: float | None = None
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        number = float(value)
-    elif isinstance(value, str):
-        try:
-            number = float(value.strip())
-        except ValueError:
-            number = None
-    if number is None or not math.isfinite(number) or not low <= number <= high:
-        raise ValueError(f"option {name} must be a number in {low:g}..{high:g}, got {value!r}")
-    return number
-
-
-def _boolean(options: Mapping[str, Any], name: str, default: bool) -> bool:
-    if name not in options or options[name] is None:
-        return default
-    value = options[name]
-    if isinstance(value, bool):
-        return value
-    if isinstance(value, int) and value in (0, 1):
-        return bool(value)
-    if isinstance(value, str) and value.strip().lower() in _TRUE + _FALSE:
-        return value.strip().lower() in _TRUE
-    raise ValueError(f"option {name} must be a boolean (true/false, yes/no, 1/0), got {value!r}")
 
 
 def _offset(options: Mapping[str, Any], name: str) -> tuple[float, float, float, float, float, float] | None:
